@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import os
 import subprocess
 import sys
 import time
@@ -18,15 +19,29 @@ from pathlib import Path
 
 from .execute import failed_row
 
-PRELOAD = ["runners.single_thread", "runners.execute", "runners.sfm", "runners.dataset", "enhancement", "cv2"]
+PRELOAD = ["runners.single_thread", "runners.forkserver_main", "runners.execute", "runners.sfm",
+           "runners.dataset", "runners.metrics", "enhancement", "cv2"]
 _CONTEXT = None
 
 
 def _context():
     global _CONTEXT
     if _CONTEXT is None:
-        _CONTEXT = multiprocessing.get_context("forkserver")
-        _CONTEXT.set_forkserver_preload(PRELOAD)
+        from multiprocessing import forkserver, spawn
+
+        from .forkserver_main import MAIN_PATH_VARIABLE
+
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(PRELOAD)
+        # Start the server now, telling it the main script to preload (see forkserver_main).
+        main_path = spawn.get_preparation_data("doe").get("init_main_from_path")
+        if main_path:
+            os.environ[MAIN_PATH_VARIABLE] = main_path
+        try:
+            forkserver.ensure_running()
+        finally:
+            os.environ.pop(MAIN_PATH_VARIABLE, None)
+        _CONTEXT = context
     return _CONTEXT
 
 
