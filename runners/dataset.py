@@ -54,15 +54,30 @@ def write_cached(path: Path, image: np.ndarray) -> None:
         np.save(handle, to_uint(image, np.uint16))
 
 
-def choose_reference(method, sources: list[Path], reference_name: str | None) -> Path | None:
-    """The set's reference image for methods that transfer statistics from one (HIST)."""
+def choose_reference(method, sources: list[Path], reference_name: str | None,
+                     cache: Path | None = None) -> Path | None:
+    """The set's reference image for methods that transfer statistics from one (HIST).
+
+    Choosing one reads every image of the set; with a cache the choice is kept there, keyed by
+    the images' content, so each CH × PYR variant (and a rerun) does not read the set again.
+    """
     if not method.uses_set_reference:
         return None
     if reference_name:
         return next(p for p in sources if p.name == reference_name)
     if method.select_reference is None:
         return sources[0]
-    return sources[method.select_reference([read_rgb(p) for p in sources])]
+    if cache is None:
+        return sources[method.select_reference([read_rgb(p) for p in sources])]
+    key = content_hash({"reference_for": method.name, "version": method.version,
+                        "images": [file_digest(p) for p in sources]}, 24)
+    remembered = cache / f"reference-{key}.txt"
+    if remembered.exists():
+        return sources[int(remembered.read_text())]
+    index = method.select_reference([read_rgb(p) for p in sources])
+    with atomic_file(remembered) as temp:
+        temp.write_text(str(index))
+    return sources[index]
 
 
 def enhanced(source: Path, method_spec: dict, reference: Path | None,
@@ -99,7 +114,8 @@ def prepare_images(sources: list[Path], spec: dict, out_dir: Path,
                    cache: Path | None) -> list[str]:
     """Write the run's images (PNG, 8-bit) and return their names, in order."""
     method = get_method(spec["method"]["name"])
-    reference = choose_reference(method, sources, spec["method"].get("reference_image"))
+    reference = choose_reference(method, sources, spec["method"].get("reference_image"),
+                                 cache)
     names = []
     for source in sources:
         image = enhanced(source, spec["method"], reference, cache)
