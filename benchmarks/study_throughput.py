@@ -6,7 +6,9 @@
    then run pycolmap on each folder one after another with its default threads (all cores).
 
 Prints wall times and the ratios. Targets: product ≤ 1.10 × ideal, naive ≥ 1.5 × product.
-The product is timed twice (best of two, the host being shared); the others once.
+The host is shared and its speed drifts by tens of percent over minutes, so the product and the
+naive baseline are timed twice each, interleaved, and the better time of each counts; the ideal
+(a sum over 28 runs) once.
 Usage: python benchmarks/study_throughput.py [STUDY.yaml]   (default: studies/demo.yaml)
 """
 
@@ -75,20 +77,21 @@ def single_runs(work: Path, source: Path, cache: Path) -> float:
     return total
 
 
-def naive(work: Path, source: Path, cache: Path) -> float:
+def naive(work: Path, source: Path, cache: Path, attempt: int = 0) -> float:
     """Materialise every dataset folder, then pycolmap on each, sequentially, default threads."""
     import pycolmap
 
     from runners.dataset import camera_prior, prepare_images
     from runners.sfm import reader_options
 
-    study = fresh_study(work / "naive", source, cache)
+    root = work / f"naive-{attempt}"
+    study = fresh_study(root, source, cache)
     runs = unique_runs(study)
     start = time.perf_counter()
     folders = []
     for run in runs:
         data = payload(study, run)
-        folder = work / "naive" / run.run_id
+        folder = root / run.run_id
         names = prepare_images([Path(p) for p in data["sources"]], run.spec, folder / "images",
                                cache=None)  # every dataset materialised on its own
         folders.append((folder, names, data))
@@ -118,11 +121,13 @@ def main() -> None:
         warm = study_in(work, source)
         materialize_sets(warm, expand(warm))  # generating the sets is not what is measured
         cache = warm.output / "sets"
-        # the host is shared: the product runs twice (fresh output and cache each time) and
-        # the better time counts, as is usual for wall-clock benchmarks
-        mine = min(product(work, source, cache, jobs, attempt) for attempt in range(2))
+        # the host is shared: both ways run twice, interleaved (fresh output and cache each
+        # time), and the better time of each counts, as is usual for wall-clock benchmarks
+        mine, baseline = float("inf"), float("inf")
+        for attempt in range(2):
+            mine = min(mine, product(work, source, cache, jobs, attempt))
+            baseline = min(baseline, naive(work, source, cache, attempt))
         ideal = single_runs(work, source, cache) / jobs
-        baseline = naive(work, source, cache)
         print(f"\ncores: {jobs}")
         print(f"{'way':<28}{'wall s':>9}")
         print(f"{'this product':<28}{mine:>9.1f}")
