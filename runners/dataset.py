@@ -68,13 +68,13 @@ def choose_reference(method, sources: list[Path], reference_name: str | None,
     if method.select_reference is None:
         return sources[0]
     if cache is None:
-        return sources[method.select_reference([read_rgb(p) for p in sources])]
+        return sources[method.select_reference(read_rgb(p) for p in sources)]
     key = content_hash({"reference_for": method.name, "version": method.version,
                         "images": [file_digest(p) for p in sources]}, 24)
     remembered = cache / f"reference-{key}.txt"
     if remembered.exists():
         return sources[int(remembered.read_text())]
-    index = method.select_reference([read_rgb(p) for p in sources])
+    index = method.select_reference(read_rgb(p) for p in sources)  # one image at a time
     with atomic_file(remembered) as temp:
         temp.write_text(str(index))
     return sources[index]

@@ -101,10 +101,9 @@ def _set_reference(method, paths: list[Path]):
     """The folder's reference image for a method that uses one: the highest-contrast image."""
     if not method.uses_set_reference:
         return None
-    images = [_read(path) for path in paths]
-    index = method.select_reference(images)
+    index = method.select_reference(_read(path) for path in paths)  # one image in memory at a time
     click.echo(f"Reference image: {paths[index].name}")
-    return images[index]
+    return _read(paths[index])
 
 
 @click.command()
@@ -162,8 +161,7 @@ def _study_reference(study, set_name, set_images, methods):
     named = study.sets[set_name].reference_image
     if named:
         return _read(next((p for p in paths if p.name == named), paths[0]))
-    images = [_read(p) for p in paths]
-    return images[users[0].select_reference(images)]
+    return _read(paths[users[0].select_reference(_read(p) for p in paths)])
 
 
 COMMANDS = [enhance, preview]

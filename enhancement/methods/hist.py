@@ -18,6 +18,7 @@ identity. Written by hand (numpy + OpenCV's Lab conversion): no library combines
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterable
 
 import cv2
 import numpy as np
@@ -30,11 +31,15 @@ from ..registry import register
 _FLAT_STD = 1e-3
 
 
-def highest_contrast(images: list) -> int:
-    """Index of the image with the largest RMS contrast (std of Rec. 709 luminance); first on ties."""
-    if not images:
-        raise ValueError("images: need at least one image to choose a reference from")
+def highest_contrast(images: Iterable) -> int:
+    """Index of the image with the largest RMS contrast (std of Rec. 709 luminance); first on ties.
+
+    `images` may be a generator: each image is scored and dropped before the next is read, so
+    choosing among a few hundred 24 MP photographs needs one image in memory, not all of them.
+    """
     contrasts = [float(luminance(check_color(image)).std(dtype=np.float64)) for image in images]
+    if not contrasts:
+        raise ValueError("images: need at least one image to choose a reference from")
     return int(np.argmax(contrasts))
 
 

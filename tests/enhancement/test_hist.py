@@ -88,6 +88,27 @@ def test_reference_of_a_set_is_the_highest_contrast_image():
         highest_contrast([])
 
 
+def test_the_reference_is_chosen_from_a_stream_one_image_at_a_time():
+    """A set is scored as it is read: asking for the next image, at most the last is held."""
+    import gc
+    import weakref
+
+    alive = []
+
+    def stream():
+        for low, high in ((0.45, 0.55), (0.1, 0.9), (0.3, 0.7)):
+            image = texture(8, 8, low=low, high=high)
+            alive.append(weakref.ref(image))
+            yield image
+            del image
+            gc.collect()
+            assert sum(ref() is not None for ref in alive) <= 1, "earlier images are still held"
+
+    assert highest_contrast(stream()) == 1
+    with pytest.raises(ValueError, match="^images: need at least one image"):
+        highest_contrast(iter(()))
+
+
 def test_reference_statistics_follow_the_content_not_the_object():
     reference = texture(16, 16, seed=7).astype(np.float32)
     first = reference_statistics(reference, low=0.5, high=99.5, red=1.0)
