@@ -51,8 +51,9 @@ def execute(payload: dict) -> dict:
     prepared = time.perf_counter() - start
     size = _image_size(image_dir / names[0])
     camera = camera_prior(tuple(payload["camera"]), size)
+    shared = payload.get("shared_features")
     outcome = run_sfm(image_dir, run_dir, image_names=names, camera=camera, sfm=spec["sfm"],
-                      seed=spec["seed"])
+                      seed=spec["seed"], shared_features=Path(shared) if shared else None)
     row = {**base_row(payload), **sfm_metrics(outcome, len(names), spec["pyramid"]),
            "error": "", "width": size[0], "height": size[1], "prepare_s": prepared,
            **{f"{stage}_s": seconds for stage, seconds in outcome.stage_seconds.items()},
@@ -61,8 +62,11 @@ def execute(payload: dict) -> dict:
     if payload.get("ground_truth"):
         row.update(_accuracy(model, payload["ground_truth"]))
     _keep_largest(model, run_dir)
-    row["wall_time_s"] = time.perf_counter() - start
-    row["cpu_time_s"] = time.process_time() - cpu_start
+    # the run's cost on its own: features reused from another run count what they cost then
+    row["elapsed_s"] = time.perf_counter() - start
+    row["wall_time_s"] = row["elapsed_s"] + outcome.saved_seconds[0]
+    row["cpu_time_s"] = time.process_time() - cpu_start + outcome.saved_seconds[1]
+    row["features_reused"] = outcome.features_reused
     row["started_at"], row["finished_at"] = started_at, time.time()
     return row
 

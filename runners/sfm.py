@@ -7,11 +7,15 @@ gets its parallelism from running many runs at once instead.
 
 from __future__ import annotations
 
+import json
+import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pycolmap
+
+from doe.atomic import atomic_file
 
 from .sfm_options import GROUPS, build_options
 
@@ -28,6 +32,10 @@ class SfmOutcome:
     database: Path
     stage_seconds: dict = field(default_factory=dict)
     stage_cpu_seconds: dict = field(default_factory=dict)
+    features_reused: bool = False
+    # (wall, CPU) seconds that reusing features saved: the run's cost on its own is its elapsed
+    # time plus these, so a configuration's measured cost does not depend on the sharing
+    saved_seconds: tuple[float, float] = (0.0, 0.0)
 
     def largest(self):
         """The model with the most registered images (None when nothing was reconstructed)."""
@@ -77,25 +85,31 @@ def reader_options(camera: CameraPrior, sfm: dict):
 
 def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: CameraPrior,
             sfm: dict, seed: int, camera_groups: list[tuple[list[str], CameraPrior]] | None = None,
-            num_threads: int = 1) -> SfmOutcome:
+            num_threads: int = 1, shared_features: Path | None = None) -> SfmOutcome:
     """Extract SIFT, match, map. Returns every model found (possibly none).
 
     One camera for all images, or with `camera_groups` one camera per group of image names
     (sets shot with different cameras in one dataset). `num_threads` > 1 suits a single large
     job (the final reconstruction); study runs keep 1 so that they reproduce exactly.
+    `shared_features`: a database file other runs with the same images share (runners.features):
+    copied in instead of extracting when it exists, kept there after extracting when not.
     """
     pycolmap.set_random_seed(seed)
     database = work_dir / "database.db"
     database.unlink(missing_ok=True)  # a half-written database from a killed run is discarded
     stages, cpu = {}, {}
-    extraction = _options(sfm, "extraction", seed, num_threads)
-    extraction.use_gpu = False
-    for names, prior in camera_groups or [(image_names, camera)]:
-        # each call adds one camera shared by the images it extracts (CameraMode.SINGLE)
-        _timed(stages, cpu, "extract", pycolmap.extract_features, database, image_dir,
-               image_names=names, camera_mode=pycolmap.CameraMode.SINGLE,
-               reader_options=reader_options(prior, sfm), extraction_options=extraction,
-               device=pycolmap.Device.cpu)
+    reused = _reuse_features(shared_features, database, stages, cpu)
+    if reused is None:
+        extraction = _options(sfm, "extraction", seed, num_threads)
+        extraction.use_gpu = False
+        for names, prior in camera_groups or [(image_names, camera)]:
+            # each call adds one camera shared by the images it extracts (CameraMode.SINGLE)
+            _timed(stages, cpu, "extract", pycolmap.extract_features, database, image_dir,
+                   image_names=names, camera_mode=pycolmap.CameraMode.SINGLE,
+                   reader_options=reader_options(prior, sfm), extraction_options=extraction,
+                   device=pycolmap.Device.cpu)
+        if shared_features is not None:
+            _keep_features(database, shared_features, stages, cpu)
     matching = _options(sfm, "matching", seed, num_threads)
     matching.use_gpu = False
     matcher = sfm.get("matcher", "exhaustive")
@@ -113,7 +127,36 @@ def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: 
         models = _timed(stages, cpu, "map", pycolmap.incremental_mapping, database, image_dir,
                         sparse, options=mapping)
     return SfmOutcome(models=dict(models or {}), database=database, stage_seconds=stages,
-                      stage_cpu_seconds=cpu)
+                      stage_cpu_seconds=cpu, features_reused=reused is not None,
+                      saved_seconds=reused or (0.0, 0.0))
+
+
+def _keep_features(database: Path, shared: Path, stages: dict, cpu: dict) -> None:
+    """Copy the just-extracted database to `shared`, with the extraction's times beside it."""
+    times = {"extract_s": stages["extract"], "extract_cpu_s": cpu["extract"]}
+    with atomic_file(shared.with_suffix(".json")) as temp:  # first: the .db marks it complete
+        temp.write_text(json.dumps(times))
+    with atomic_file(shared) as temp:
+        shutil.copyfile(database, temp)
+
+
+def _reuse_features(shared: Path | None, database: Path, stages: dict, cpu: dict):
+    """Copy kept features into `database`; (wall, CPU) seconds saved, or None when none kept.
+
+    The run's extract stage reports the seconds the extraction took when it was done.
+    """
+    if shared is None or not shared.exists():
+        return None
+    try:
+        times = json.loads(shared.with_suffix(".json").read_text())
+        wall, proc = time.perf_counter(), time.process_time()
+        shutil.copyfile(shared, database)
+        copied_wall, copied_cpu = time.perf_counter() - wall, time.process_time() - proc
+    except (OSError, ValueError):  # deleted meanwhile, or unreadable: extract instead
+        database.unlink(missing_ok=True)
+        return None
+    stages["extract"], cpu["extract"] = times["extract_s"], times["extract_cpu_s"]
+    return times["extract_s"] - copied_wall, times["extract_cpu_s"] - copied_cpu
 
 
 def database_counts(database: Path) -> dict:

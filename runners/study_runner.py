@@ -9,6 +9,8 @@ from doe.errors import DoeError
 from doe.grid import expand
 
 from .backends import execute_all
+from .features import (feature_key, features_dir, release, remove_unneeded, shared_keys,
+                       sharing_order)
 from .plan import materialize_sets, payload
 from .store import remove_stale_temp, stored_statuses, write_result
 
@@ -55,7 +57,9 @@ def pending_runs(study, runs, *, retry_failed: bool):
 
 
 def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None = None,
-              retry_failed: bool = False, only: str | None = None, progress=None) -> RunSummary:
+              retry_failed: bool = False, only: str | None = None, progress=None,
+              share_features: bool = True) -> RunSummary:
+    """Run every pending run; `share_features=False` extracts for every run (for benchmarks)."""
     from doe.grid import matches
 
     runs = expand(study)
@@ -65,17 +69,33 @@ def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None
     todo = pending_runs(study, runs, retry_failed=retry_failed)
     unique = len({run.run_id for run in runs})
     summary = RunSummary(total=unique, skipped=unique - len(todo), executed=len(todo))
+    shared = shared_keys(todo) if share_features else {}  # runs that share one extraction
+    remove_unneeded(study.output, set(shared))
     if not todo:
         return summary
     materialize_sets(study, todo)
-    # Longest first (lowest pyramid level = most pixels), so no core idles at the end.
-    todo.sort(key=lambda run: run.spec["pyramid"])
-    payloads = [payload(study, run) for run in todo]
+    todo = sharing_order(todo)  # longest first, and each shared extraction early
+    payloads = [_payload(study, run, shared) for run in todo]
+    keys = {run.run_id: feature_key(run.spec) for run in todo}
     if progress is not None:
         progress.start(len(payloads))
     for row in execute_all(payloads, backend, jobs, timeout or study.spec.timeout_s):
         write_result(study.output, row)  # one file per run, as soon as it finishes
+        key = keys[row["run_id"]]
+        if key in shared:
+            shared[key] -= 1
+            if shared[key] == 0:  # the last run that could use the kept features is done
+                release(study.output, key)
         summary.statuses[row["status"]] += 1
         if progress is not None:
             progress.advance(row)
     return summary
+
+
+def _payload(study, run, shared) -> dict:
+    data = payload(study, run)
+    key = feature_key(run.spec)
+    if key in shared:
+        data["shared_features"] = str(features_dir(study.output) / f"{key}.db")
+    return data
+

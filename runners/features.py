@@ -1,0 +1,73 @@
+"""Sharing SIFT features between runs that see the same images with the same extraction options.
+
+Replicates (same dataset, another seed) and levels that change only matching or mapping options
+extract exactly the same features: SIFT draws no random numbers, and a run extracts with one
+thread. So the first such run keeps a copy of its database as it is right after extraction
+(keypoints, descriptors, cameras, image ids) and the others start from that copy: identical
+inputs to matching, identical results, one extraction instead of one per run.
+
+A copy is only kept for keys that more than one pending run uses, and deleted once the last of
+them has finished, so a study's disk use does not grow by one database per dataset.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+from doe.grid import RUNNER_VERSION, content_hash
+
+# the parts of a run spec that decide the features: not the seed, matching or mapping options
+_IMAGE_KEYS = ("method", "channel", "pyramid", "synthetic", "images", "camera")
+_EXTRACTION_SFM_KEYS = ("extraction", "camera_model")
+
+
+def features_dir(output: Path) -> Path:
+    return Path(output) / "cache" / "features"
+
+
+def feature_key(spec: dict) -> str:
+    import pycolmap
+
+    sfm = {k: spec["sfm"][k] for k in _EXTRACTION_SFM_KEYS if k in spec["sfm"]}
+    return content_hash({**{k: spec.get(k) for k in _IMAGE_KEYS}, "sfm": sfm,
+                         "runner": RUNNER_VERSION, "pycolmap": pycolmap.__version__}, 24)
+
+
+def shared_keys(runs) -> Counter:
+    """feature key → number of runs that use it, for keys used by more than one run."""
+    counts = Counter(feature_key(run.spec) for run in runs)
+    return Counter({key: n for key, n in counts.items() if n > 1})
+
+
+def sharing_order(runs) -> list:
+    """The runs with, for each feature key, its first user before any key's second user.
+
+    Sorted by pyramid level first (lowest level = most pixels = longest, so no core idles at
+    the end), then by how many runs of the same key come before: the first users extract and
+    keep the features while the other keys' first users run, so later users find them ready.
+    """
+    seen: Counter = Counter()
+    ranked = []
+    for index, run in enumerate(runs):
+        key = feature_key(run.spec)
+        ranked.append((run.spec["pyramid"], seen[key], index, run))
+        seen[key] += 1
+    return [run for *_, run in sorted(ranked, key=lambda item: item[:3])]
+
+
+def remove_unneeded(output: Path, needed: set[str]) -> None:
+    """Kept features no pending run will use (from a study killed before its last user ran),
+    and temp files of a copy killed half-way."""
+    folder = features_dir(output)
+    if not folder.is_dir():
+        return
+    for path in folder.iterdir():
+        if path.name.startswith(".") or path.stem not in needed:
+            path.unlink(missing_ok=True)
+
+
+def release(output: Path, key: str) -> None:
+    """Delete the kept features of `key` (its database and the times beside it)."""
+    for suffix in (".db", ".json"):
+        (features_dir(output) / f"{key}{suffix}").unlink(missing_ok=True)
