@@ -86,7 +86,12 @@ def _accuracy(model, ground_truth: dict) -> dict:
 
 
 def _keep_largest(model, run_dir: Path) -> None:
-    """Keep the largest model (COLMAP binary) and drop the rest, with the bulky database."""
+    """Keep the largest model (COLMAP binary); drop the other models and the database.
+
+    The database (every keypoint, descriptor and match) is by far the largest file of a run —
+    a few hundred MB for a few hundred photographs — and its counts are already in the row.
+    """
+    (run_dir / "database.db").unlink(missing_ok=True)
     sparse = run_dir / "sparse"
     shutil.rmtree(sparse, ignore_errors=True)
     if model is not None:

@@ -34,6 +34,9 @@ def test_metrics_are_internally_consistent_and_a_rerun_does_nothing(tiny_study, 
         assert row.width == 480 // 2 ** int(row.PYR)
         # synthetic sets carry ground truth: the pose error is measured
         assert math.isfinite(row.center_error_rel) and row.center_error_rel < 0.05
+        # the run folder keeps config, log, images and the largest model, not the database
+        kept = {p.name for p in (load_study(tiny_study).output / "runs" / row.run_id).iterdir()}
+        assert kept == {"config.json", "sfm.log", "images", "sparse"}, kept
     assert main(["run", str(tiny_study)]) == 0
     assert "4 runs: 4 already done, 0 run now" in capsys.readouterr().out
     assert main(["status", str(tiny_study)]) == 0
