@@ -7,7 +7,7 @@ thread. So the first such run keeps a copy of its database as it is right after 
 inputs to matching, identical results, one extraction instead of one per run.
 
 A copy is only kept for keys that more than one pending run uses, and deleted once the last of
-them has finished, so a study's disk use does not grow by one database per dataset.
+them has finished (runners.kept), so a study's disk use does not grow by one database per dataset.
 """
 
 from __future__ import annotations
@@ -34,10 +34,11 @@ def feature_key(spec: dict) -> str:
                          "runner": RUNNER_VERSION, "pycolmap": pycolmap.__version__}, 24)
 
 
-def shared_keys(runs) -> Counter:
-    """feature key → number of runs that use it, for keys used by more than one run."""
-    counts = Counter(feature_key(run.spec) for run in runs)
-    return Counter({key: n for key, n in counts.items() if n > 1})
+def kept_features(output: Path):
+    """Features kept for the runs that share them (keys with two users or more)."""
+    from .kept import KeptWork
+
+    return KeptWork(features_dir(output), feature_key, min_users=2)
 
 
 def sharing_order(runs) -> list:
@@ -54,20 +55,3 @@ def sharing_order(runs) -> list:
         ranked.append((run.spec["pyramid"], seen[key], index, run))
         seen[key] += 1
     return [run for *_, run in sorted(ranked, key=lambda item: item[:3])]
-
-
-def remove_unneeded(output: Path, needed: set[str]) -> None:
-    """Kept features no pending run will use (from a study killed before its last user ran),
-    and temp files of a copy killed half-way."""
-    folder = features_dir(output)
-    if not folder.is_dir():
-        return
-    for path in folder.iterdir():
-        if path.name.startswith(".") or path.stem not in needed:
-            path.unlink(missing_ok=True)
-
-
-def release(output: Path, key: str) -> None:
-    """Delete the kept features of `key` (its database and the times beside it)."""
-    for suffix in (".db", ".json"):
-        (features_dir(output) / f"{key}{suffix}").unlink(missing_ok=True)

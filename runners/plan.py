@@ -15,8 +15,27 @@ def run_dir(output: Path, run_id: str) -> Path:
     return Path(output) / "runs" / run_id
 
 
-def cache_dir(output: Path) -> Path:
+def cache_root(output: Path) -> Path:
     return Path(output) / "cache" / "enhanced"
+
+
+def enhancement_key(spec: dict) -> str:
+    """One cache folder per method (with its parameters) × image set: what its entries share."""
+    from doe.grid import content_hash
+
+    return content_hash({"method": spec["method"], "images": spec["images"],
+                         "synthetic": spec["synthetic"]}, 24)
+
+
+def cache_dir(output: Path, spec: dict) -> Path:
+    return cache_root(output) / enhancement_key(spec)
+
+
+def kept_enhancements(output: Path):
+    """Enhanced images kept for every pending run of the same method × image set."""
+    from .kept import KeptWork
+
+    return KeptWork(cache_root(output), enhancement_key)
 
 
 def materialize_sets(study, runs) -> None:
@@ -100,4 +119,4 @@ def payload(study, run) -> dict:
             "camera": list(set_camera(study, run.spec, sources)),
             "ground_truth": ground_truth(study, run.spec),
             "run_dir": str(run_dir(study.output, run.run_id)),
-            "cache_dir": str(cache_dir(study.output))}
+            "cache_dir": str(cache_dir(study.output, run.spec))}

@@ -9,9 +9,8 @@ from doe.errors import DoeError
 from doe.grid import expand
 
 from .backends import execute_all
-from .features import (feature_key, features_dir, release, remove_unneeded, shared_keys,
-                       sharing_order)
-from .plan import materialize_sets, payload
+from .features import kept_features, sharing_order
+from .plan import kept_enhancements, materialize_sets, payload
 from .store import remove_stale_temp, stored_statuses, write_result
 
 RETRYABLE = ("failed", "timeout")
@@ -69,33 +68,32 @@ def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None
     todo = pending_runs(study, runs, retry_failed=retry_failed)
     unique = len({run.run_id for run in runs})
     summary = RunSummary(total=unique, skipped=unique - len(todo), executed=len(todo))
-    shared = shared_keys(todo) if share_features else {}  # runs that share one extraction
-    remove_unneeded(study.output, set(shared))
+    # work shared between runs lives on disk only while a pending run can use it
+    features = kept_features(study.output) if share_features else None
+    kept = [work for work in (kept_enhancements(study.output), features) if work is not None]
+    for work in kept:
+        work.plan(todo)
     if not todo:
         return summary
     materialize_sets(study, todo)
     todo = sharing_order(todo)  # longest first, and each shared extraction early
-    payloads = [_payload(study, run, shared) for run in todo]
-    keys = {run.run_id: feature_key(run.spec) for run in todo}
+    payloads = [_payload(study, run, features) for run in todo]
+    specs = {run.run_id: run.spec for run in todo}
     if progress is not None:
         progress.start(len(payloads))
     for row in execute_all(payloads, backend, jobs, timeout or study.spec.timeout_s):
         write_result(study.output, row)  # one file per run, as soon as it finishes
-        key = keys[row["run_id"]]
-        if key in shared:
-            shared[key] -= 1
-            if shared[key] == 0:  # the last run that could use the kept features is done
-                release(study.output, key)
+        for work in kept:
+            work.finished(specs[row["run_id"]])
         summary.statuses[row["status"]] += 1
         if progress is not None:
             progress.advance(row)
     return summary
 
 
-def _payload(study, run, shared) -> dict:
+def _payload(study, run, features) -> dict:
     data = payload(study, run)
-    key = feature_key(run.spec)
-    if key in shared:
-        data["shared_features"] = str(features_dir(study.output) / f"{key}.db")
+    folder = features.folder(run.spec) if features is not None else None
+    if folder is not None:
+        data["shared_features"] = str(folder / "database.db")
     return data
-

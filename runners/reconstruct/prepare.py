@@ -28,7 +28,7 @@ def prepare_set(study, set_name: str, spec: dict, images_dir: Path,
                 colour_dir: Path) -> dict:
     """Write one set's images; return name → {source, original size} and the set's camera."""
     sources = spec_images(study, spec)  # spec["synthetic"] already holds the levels' overrides
-    names = prepare_images(sources, spec, images_dir / set_name, cache_dir(study.output))
+    names = prepare_images(sources, spec, images_dir / set_name, cache_dir(study.output, spec))
     entries = {}
     for source, name in zip(sources, names):
         colour, original_size = colour_image(source, spec["pyramid"])

@@ -8,7 +8,7 @@ from doe.grid import expand
 from doe.study import load_study
 from runners.execute import execute
 from runners.features import feature_key, features_dir, sharing_order
-from runners.plan import payload
+from runners.plan import cache_root, payload
 from runners.store import read_results
 from runners.study_runner import run_study
 
@@ -40,6 +40,7 @@ def test_replicates_extract_once_and_match_a_fresh_extraction(tmp_path):
     assert all(reused[run_id] == (rep == 1) for run_id, rep in by_replicate.items())
     # nothing is kept once the last run that could use it has finished
     assert not list(features_dir(study.output).glob("*"))
+    assert not list(cache_root(study.output).glob("*"))  # GW and OR keep no enhancement
 
     # a replicate-1 run extracted on its own (other seed, no sharing) gives the same result
     second = next(r for r in runs if r.replicate == 1)
@@ -59,13 +60,14 @@ def test_a_study_killed_mid_way_reuses_kept_features_and_drops_unneeded_ones(tmp
     path.write_text(REPLICATED.replace("EN: [OR, GW]", "EN: [OR]"))
     study = load_study(path)
     first = expand(study)[0]
-    kept = features_dir(study.output) / f"{feature_key(first.spec)}.db"
+    kept = features_dir(study.output) / feature_key(first.spec) / "database.db"
     # a study killed after its first run extracted (and kept) features, before any row was stored
     killed = payload(study, first)
     killed["shared_features"] = str(kept)
     execute(killed)
     assert kept.exists()
-    stale = features_dir(study.output) / "0123456789abcdef01234567.db"
+    stale = features_dir(study.output) / "0123456789abcdef01234567" / "database.db"
+    stale.parent.mkdir()
     stale.write_bytes(b"left by an earlier study whose runs are all done")
     run_study(study, jobs=1)
     rows = read_results(study.output)
