@@ -63,9 +63,10 @@ def execute(payload: dict) -> dict:
         row.update(_accuracy(model, payload["ground_truth"]))
     _keep_largest(model, run_dir)
     # the run's cost on its own: features reused from another run count what they cost then
+    saved_wall, saved_cpu = outcome.saved_seconds or (0.0, 0.0)
     row["elapsed_s"] = time.perf_counter() - start
-    row["wall_time_s"] = row["elapsed_s"] + outcome.saved_seconds[0]
-    row["cpu_time_s"] = time.process_time() - cpu_start + outcome.saved_seconds[1]
+    row["wall_time_s"] = row["elapsed_s"] + saved_wall
+    row["cpu_time_s"] = time.process_time() - cpu_start + saved_cpu
     row["features_reused"] = outcome.features_reused
     row["started_at"], row["finished_at"] = started_at, time.time()
     return row

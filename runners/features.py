@@ -17,6 +17,8 @@ from pathlib import Path
 
 from doe.grid import RUNNER_VERSION, content_hash
 
+from .kept import KeptWork
+
 # the parts of a run spec that decide the features: not the seed, matching or mapping options
 _IMAGE_KEYS = ("method", "channel", "pyramid", "synthetic", "images", "camera")
 _EXTRACTION_SFM_KEYS = ("extraction", "camera_model")
@@ -36,8 +38,6 @@ def feature_key(spec: dict) -> str:
 
 def kept_features(output: Path):
     """Features kept for the runs that share them (keys with two users or more)."""
-    from .kept import KeptWork
-
     return KeptWork(features_dir(output), feature_key, min_users=2)
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from .execute import failed_row
 
 PRELOAD = ["runners.single_thread", "runners.forkserver_main", "runners.execute", "runners.sfm",
-           "runners.dataset", "runners.metrics", "enhancement", "cv2"]
+           "runners.dataset", "enhancement", "cv2"]
 _CONTEXT = None
 
 

@@ -8,7 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from doe.errors import DoeError
+from doe.grid import content_hash
 from doe.sets import list_images, materialize_synthetic, set_images
+
+from .kept import KeptWork
 
 
 def run_dir(output: Path, run_id: str) -> Path:
@@ -21,8 +24,6 @@ def cache_root(output: Path) -> Path:
 
 def enhancement_key(spec: dict) -> str:
     """One cache folder per method (with its parameters) × image set: what its entries share."""
-    from doe.grid import content_hash
-
     return content_hash({"method": spec["method"], "images": spec["images"],
                          "synthetic": spec["synthetic"]}, 24)
 
@@ -33,8 +34,6 @@ def cache_dir(output: Path, spec: dict) -> Path:
 
 def kept_enhancements(output: Path):
     """Enhanced images kept for every pending run of the same method × image set."""
-    from .kept import KeptWork
-
     return KeptWork(cache_root(output), enhancement_key)
 
 

@@ -32,10 +32,14 @@ class SfmOutcome:
     database: Path
     stage_seconds: dict = field(default_factory=dict)
     stage_cpu_seconds: dict = field(default_factory=dict)
-    features_reused: bool = False
-    # (wall, CPU) seconds that reusing features saved: the run's cost on its own is its elapsed
-    # time plus these, so a configuration's measured cost does not depend on the sharing
-    saved_seconds: tuple[float, float] = (0.0, 0.0)
+    # (wall, CPU) seconds that reusing another run's features saved, None when it extracted:
+    # the run's cost on its own is its elapsed time plus these, so a configuration's measured
+    # cost does not depend on the sharing
+    saved_seconds: tuple[float, float] | None = None
+
+    @property
+    def features_reused(self) -> bool:
+        return self.saved_seconds is not None
 
     def largest(self):
         """The model with the most registered images (None when nothing was reconstructed)."""
@@ -127,8 +131,7 @@ def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: 
         models = _timed(stages, cpu, "map", pycolmap.incremental_mapping, database, image_dir,
                         sparse, options=mapping)
     return SfmOutcome(models=dict(models or {}), database=database, stage_seconds=stages,
-                      stage_cpu_seconds=cpu, features_reused=reused is not None,
-                      saved_seconds=reused or (0.0, 0.0))
+                      stage_cpu_seconds=cpu, saved_seconds=reused)
 
 
 def _keep_features(database: Path, shared: Path, stages: dict, cpu: dict) -> None:
