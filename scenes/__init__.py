@@ -7,7 +7,8 @@ ground-truth model. A source of image sets, above `doe.core` (which it fills the
 set source of, see doe.core.registry) and below the runners. Public API:
 
 - PRESETS: the seven sets of the reference study, by name (see presets.py for each one).
-- TURBIDITY: water types clear, T1..T4 and their coefficients (Jerlov coastal types 1C..9C).
+- TURBIDITY: water types clear, T1, T2, T2.5, T3, T3.5, T4 and their coefficients (Jerlov coastal
+  types 1C, 3C, 5C, 6C, 7C, 8C, 9C).
 - LAYOUTS: camera layouts aerial, oblique_wall, close_range, far_oblique.
 - GENERATOR_VERSION: changes whenever the bytes for the same parameters change.
 - validate_spec(spec) -> the full normalised parameter dict, or ValueError naming the key.

@@ -27,6 +27,21 @@ LAYOUTS = ("aerial", "oblique_wall", "close_range", "far_oblique")
 # `snow` is marine-snow particles per megapixel (turbidity is mostly fine sediment, which the
 # camera sees as haze — the backscatter — so discrete flakes grow only slowly with it); `caustics` scales the light patterns on the floor
 # (turbid water diffuses sunlight, so they fade); `kd_down` colours the ambient light at depth.
+#
+# What each level means physically (green channel; "visibility" is the black-target sighting
+# range 4.8 / beta of Davies-Colley, Limnology & Oceanography 33(4), 1988; "at 1.5 m" is the
+# direct light left at the aerial survey altitude of the presets):
+#   clear  1C  beta_G 0.13 /m  visibility ~37 m  at 1.5 m 82 %   clear coastal water, calm day
+#   T1     3C  beta_G 0.30 /m  visibility ~16 m  at 1.5 m 64 %   good coastal visibility
+#   T2     5C  beta_G 0.55 /m  visibility  ~9 m  at 1.5 m 44 %   typical harbour or bay
+#   T2.5   6C  beta_G 0.67 /m  visibility  ~7 m  at 1.5 m 37 %
+#   T3     7C  beta_G 0.80 /m  visibility  ~6 m  at 1.5 m 30 %   turbid, after a swell
+#   T3.5   8C  beta_G 1.08 /m  visibility  ~4 m  at 1.5 m 20 %
+#   T4     9C  beta_G 1.40 /m  visibility  ~3 m  at 1.5 m 12 %   very turbid, stirred-up silt
+# Jerlov's coastal classes are 1C..9C; T2.5 and T3.5 are the even types 6C and 8C between the
+# original five, every coefficient the mean of its neighbours' (Solonenko & Mobley tabulate all
+# nine types, and their curves interpolate smoothly). They exist because survey registration falls
+# within one odd type step once the direct light at survey range drops below about a third.
 TURBIDITY = {
     "clear": {"jerlov": "1C", "beta_D": (0.40, 0.13, 0.16), "beta_B": (0.36, 0.12, 0.15),
               "B_inf": (0.04, 0.20, 0.27), "forward_scatter": 0.0006, "snow": 40,
@@ -37,9 +52,15 @@ TURBIDITY = {
     "T2": {"jerlov": "5C", "beta_D": (0.80, 0.55, 0.75), "beta_B": (0.72, 0.50, 0.68),
            "B_inf": (0.09, 0.24, 0.21), "forward_scatter": 0.0022, "snow": 250,
            "caustics": 0.45, "kd_down": (0.55, 0.32, 0.48)},
+    "T2.5": {"jerlov": "6C", "beta_D": (0.92, 0.67, 1.00), "beta_B": (0.83, 0.62, 0.91),
+             "B_inf": (0.105, 0.245, 0.19), "forward_scatter": 0.0027, "snow": 300,
+             "caustics": 0.35, "kd_down": (0.62, 0.41, 0.64)},
     "T3": {"jerlov": "7C", "beta_D": (1.05, 0.80, 1.25), "beta_B": (0.95, 0.74, 1.15),
            "B_inf": (0.12, 0.25, 0.17), "forward_scatter": 0.0032, "snow": 350,
            "caustics": 0.25, "kd_down": (0.70, 0.50, 0.80)},
+    "T3.5": {"jerlov": "8C", "beta_D": (1.35, 1.08, 1.65), "beta_B": (1.23, 1.00, 1.53),
+             "B_inf": (0.135, 0.255, 0.155), "forward_scatter": 0.0048, "snow": 400,
+             "caustics": 0.17, "kd_down": (0.80, 0.61, 1.01)},
     "T4": {"jerlov": "9C", "beta_D": (1.70, 1.40, 2.10), "beta_B": (1.55, 1.30, 1.95),
            "B_inf": (0.15, 0.26, 0.14), "forward_scatter": 0.0070, "snow": 450,
            "caustics": 0.1, "kd_down": (0.90, 0.72, 1.25)},
@@ -73,7 +94,9 @@ DEFAULTS = {
     "caustics": 0.3,             # strength of caustics in clear water
     "strobe": 0.0,               # 0 = ambient light only; >0 adds a camera-mounted strobe
     "white_balance": "none",     # "none" (as shot, blue-green) or "corrected" (custom WB)
-    "noise": 0.008,              # sensor noise std at mid-grey, linear units
+    "noise": 0.010,              # sensor noise std at mid-grey, linear units: with the camera's
+                                 # noise reduction and JPEG, about the 1.8 sRGB levels measured
+                                 # in flat parts of real underwater video frames
     "jpeg_quality": 90,
 }
 

@@ -19,11 +19,14 @@ NEAR = 0.02  # m; geometry closer than this to the camera is clipped away
 @dataclass
 class View:
     """A rendered frame: albedo (H, W, 3) uint8 RGB, inverse depth (H, W) float32 (0 where
-    the ray meets no geometry) and the index of the quad seen at each pixel (-1 for none)."""
+    the ray meets no geometry), the index of the quad seen at each pixel (-1 for none) and the
+    material's relief (H, W) uint8: how much millimetre detail it carries, 255 for rough stone
+    (a texture's 4th channel; 255 for RGB textures)."""
 
     albedo: np.ndarray
     inv_depth: np.ndarray
     quad_id: np.ndarray
+    relief: np.ndarray
 
 
 def opencv_intrinsics(K: np.ndarray) -> np.ndarray:
@@ -95,7 +98,7 @@ class _Frame:
     def __init__(self, K, R, t, size):
         self.K_cv, self.R, self.t = opencv_intrinsics(K), np.asarray(R, float), np.asarray(t, float)
         self.width, self.height = size
-        self.albedo = np.zeros((self.height, self.width, 3), np.uint8)
+        self.albedo = np.zeros((self.height, self.width, 4), np.uint8)   # RGB + relief
         self.inv_depth = np.zeros((self.height, self.width), np.float32)
         self.quad_id = np.full((self.height, self.width), -1, np.int16)
         self.centre = -self.R.T @ self.t
@@ -136,6 +139,8 @@ class _Frame:
         texels = cv2.warpPerspective(quad.levels[level], to_texel, (x1 - x0, y1 - y0),
                                      flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                      borderMode=cv2.BORDER_REPLICATE)
+        if texels.shape[2] == 3:
+            texels = np.dstack([texels, np.full(texels.shape[:2], 255, np.uint8)])
         self.albedo[y0:y1, x0:x1][write] = texels[write]
         self.inv_depth[y0:y1, x0:x1][write] = inv[write]
         self.quad_id[y0:y1, x0:x1][write] = index
@@ -148,4 +153,5 @@ def render_view(scene, K, R, t, size) -> View:
     frame = _Frame(K, R, t, size)
     for index, quad in enumerate(scene.quads):
         frame.draw(quad, index)
-    return View(frame.albedo, frame.inv_depth, frame.quad_id)
+    return View(np.ascontiguousarray(frame.albedo[..., :3]), frame.inv_depth, frame.quad_id,
+                np.ascontiguousarray(frame.albedo[..., 3]))

@@ -57,8 +57,11 @@ class Scene:
     walls: dict              # wall face name -> (centre xyz, outward normal, length)
 
 
-def mip_pyramid(texture: np.ndarray, min_side: int = 8) -> list:
-    """uint8 levels, each half the previous, so minified quads sample without aliasing."""
+def mip_pyramid(texture: np.ndarray, relief=1.0, min_side: int = 8) -> list:
+    """uint8 RGBA levels, each half the previous, so minified quads sample without aliasing;
+    the 4th channel is the material's relief in [0, 1] (a scalar or an (H, W) map)."""
+    relief = np.broadcast_to(np.asarray(relief, np.float32), texture.shape[:2])
+    texture = np.dstack([texture, relief])
     levels = [np.ascontiguousarray((np.clip(texture, 0, 1) * 255 + 0.5).astype(np.uint8))]
     while min(levels[-1].shape[:2]) >= 2 * min_side:
         levels.append(cv2.pyrDown(levels[-1]))
@@ -118,10 +121,10 @@ def _floor_quad(rng, sand_cover, algae_cover) -> Quad:
     y = (y1 - (np.arange(rows, dtype=np.float32) + 0.5) / PPM)[:, None].repeat(cols, 1)
     centre = rng.uniform(-0.5, 0.5), rng.uniform(-0.3, 0.3)
     panel = (centre[0] - 1.0, centre[1] - 0.7, centre[0] + 1.0, centre[1] + 0.7)
-    texture = textures.floor(rng, x, y, interior=INTERIOR, panel=panel, sand_cover=sand_cover,
-                             algae_cover=algae_cover, ppm=PPM)
+    texture, relief = textures.floor(rng, x, y, interior=INTERIOR, panel=panel,
+                                     sand_cover=sand_cover, algae_cover=algae_cover, ppm=PPM)
     return Quad(np.array([x0, y1, 0.0]), np.array([x1 - x0, 0, 0.0]), np.array([0, y0 - y1, 0.0]),
-                mip_pyramid(texture), "floor", cell=0.6)
+                mip_pyramid(texture, relief), "floor", cell=0.6)
 
 
 def _seabed_quads(rng) -> list:
@@ -133,7 +136,8 @@ def _seabed_quads(rng) -> list:
     for a, b, c, d in rects:
         u, v = np.array([c - a, 0, 0.0]), np.array([0, b - d, 0.0])
         texture = textures.sand(rng, _texture_shape(u, v, SEABED_PPM), SEABED_PPM)
-        quads.append(Quad(np.array([a, d, 0.0]), u, v, mip_pyramid(texture), "seabed", cell=3.0))
+        quads.append(Quad(np.array([a, d, 0.0]), u, v, mip_pyramid(texture, textures.RELIEF["sand"]),
+                          "seabed", cell=3.0))
     return quads
 
 

@@ -144,9 +144,15 @@ def _window(x, y, rect):
     return slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)
 
 
+# How much millimetre relief (scenes.detail) a material carries, rough worked stone = 1: sand's
+# grains are far below a pixel and its shell grit is sparse; algae tufts are soft.
+RELIEF = {"stone": 1.0, "sand": 0.35, "algae": 0.6}
+
+
 def floor(rng, x, y, *, interior, panel, sand_cover: float, algae_cover: float,
-          ppm: float) -> np.ndarray:
+          ppm: float) -> tuple[np.ndarray, np.ndarray]:
     """The room's floor seen from above; x, y are the world coordinates (m) of each texel.
+    Returns the sRGB colours (H, W, 3) and the relief (H, W) of each texel (see RELIEF).
 
     Slabs and mosaic are computed only inside the room (outside there is only seabed sand),
     which halves the cost of the largest texture of a scene.
@@ -163,10 +169,14 @@ def floor(rng, x, y, *, interior, panel, sand_cover: float, algae_cover: float,
     room *= (1 - 0.5 * cracks)[..., None]
     drift = blend_mask(fbm(rng, xi.shape, 1.2 * ppm, 4), sand_cover, 0.25)
     colours[rows, cols] = _mix(room, colours[rows, cols], drift)
-    colours = _mix(colours, algae(rng, shape, ppm),
-                   blend_mask(fbm(rng, shape, 0.5 * ppm, 4), algae_cover, 0.3))
+    relief = np.full(shape, RELIEF["sand"], np.float32)
+    relief[rows, cols] = RELIEF["stone"] + (RELIEF["sand"] - RELIEF["stone"]) * drift
+    tufts = algae(rng, shape, ppm)          # drawn before the mask: the order of the seed's draws
+    growth = blend_mask(fbm(rng, shape, 0.5 * ppm, 4), algae_cover, 0.3)
+    colours = _mix(colours, tufts, growth)
+    relief += (RELIEF["algae"] - relief) * growth
     stains = 1 + 0.12 * fbm(rng, shape, 0.9 * ppm, 3)   # coarse-scale structure for small images
-    return np.clip(colours * stains[..., None], 0, 1).astype(np.float32)
+    return np.clip(colours * stains[..., None], 0, 1).astype(np.float32), relief
 
 
 def wall(rng, shape, ppm: float) -> np.ndarray:

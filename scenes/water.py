@@ -4,13 +4,17 @@ Image formation (per channel c, range z from the camera):
     I_c = J_c e^(-beta_D_c z) + B_inf_c (1 - e^(-beta_B_c z))
 with J the scene radiance: albedo times ambient light (sunlight filtered by the water column
 above, modulated by caustics on up-facing surfaces) plus an optional strobe. Then forward-scatter
-blur growing with range, marine snow, vignetting, auto-exposure, sensor noise, white balance.
+blur growing with range, marine snow, vignetting, auto-exposure, sensor noise, white balance and
+the camera's own noise reduction and sharpening. The albedo carries millimetre relief
+(scenes.detail) on top of the textures.
 """
 
 from __future__ import annotations
 
 import cv2
 import numpy as np
+
+from . import detail
 
 _SRGB_TO_LINEAR = np.where(np.arange(256) / 255 <= 0.04045, np.arange(256) / 255 / 12.92,
                            ((np.arange(256) / 255 + 0.055) / 1.055) ** 2.4).astype(np.float32)
@@ -77,21 +81,37 @@ def radiance(view, scene, rays, R, t, params, water, rng) -> tuple[np.ndarray, n
     hit = view.inv_depth > 0
     depth = np.where(hit, 1.0 / np.where(hit, view.inv_depth, 1), np.inf).astype(np.float32)
     ranges = surface_ranges(view, rays)
-    normal_z = np.array([q.normal[2] for q in scene.quads] + [0.0], np.float32)[view.quad_id]
+    normals = np.array([q.normal for q in scene.quads] + [(0.0, 0.0, 1.0)], np.float32)[view.quad_id]
+    normal_z = normals[..., 2]
     light = 0.45 + 0.55 * np.clip(normal_z, 0, 1)          # skylight reaches up-facing faces best
+    points = _world_points(rays, np.where(hit, depth, 0), R, t)
+    albedo = to_linear(view.albedo) * (1 + _relief(view, rays, R, ranges, normals, points,
+                                                   params))[..., None]
     strength = params["caustics"] * water["caustics"]
     if strength > 0:
         tile = caustic_tile(rng)
-        points = _world_points(rays, np.where(hit, depth, 0), R, t)
         cells = tile.shape[0]
         map_x = np.mod(points[..., 0] * cells, cells).astype(np.float32)
         map_y = np.mod(points[..., 1] * cells, cells).astype(np.float32)
         pattern = cv2.remap(tile, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
         light = light * (1 + strength * (pattern - 1) * np.clip(normal_z, 0, 1))
-    J = to_linear(view.albedo) * light[..., None] * ambient_light(params, water)
+    J = albedo * light[..., None] * ambient_light(params, water)
     if params["strobe"] > 0:
-        J += to_linear(view.albedo) * _strobe(rays, ranges, params["strobe"], water)
+        J += albedo * _strobe(rays, ranges, params["strobe"], water)
     return J, ranges
+
+
+def _relief(view, rays, R, ranges, normals, points, params) -> np.ndarray:
+    """The millimetre detail (scenes.detail) at each pixel, scaled by its material's relief.
+
+    A pixel's footprint on the surface is its angular size times the range, stretched by the
+    obliquity (capped at 5x, where the detail has long been averaged away)."""
+    pixel_angle = float(abs(rays[0, 1, 0] - rays[0, 0, 0]))
+    directions = (rays @ R.astype(np.float32)) / np.linalg.norm(rays, axis=-1, keepdims=True)
+    cosine = np.maximum(np.abs((directions * normals).sum(axis=-1)), 0.2)
+    footprint = np.where(np.isfinite(ranges), ranges, 1e3) * pixel_angle / cosine
+    d = detail.surface_relief(points, normals, footprint, params["seed"])
+    return np.clip(d * (view.relief.astype(np.float32) / 255.0), -0.9, None)
 
 
 def _strobe(rays, ranges, power, water) -> np.ndarray:
@@ -152,18 +172,24 @@ def marine_snow(image, ranges, focal: float, params, water, rng) -> np.ndarray:
     return (image * (1 - alpha) + colour * alpha).astype(np.float32)
 
 
-def _noise_reduction(image, iso: float):
-    """In-camera noise reduction at high ISO: a smoothing that grows with the gain. It trades
-    fine detail for less grain, as real cameras do in dark water — without it the grain of the
-    murkiest presets would give SIFT thousands of features that match nothing."""
-    sigma = 2.5 * (iso - 1.0)
-    if sigma < 0.05:
-        return image
-    return cv2.GaussianBlur(image, (0, 0), sigma)
+# In-camera processing after the sensor, on the 8-bit sRGB frame as cameras do it: an
+# edge-preserving noise reduction (a bilateral filter, the textbook model of it) that grows with
+# the gain, then unsharp-mask sharpening. Both are what real underwater frames show: smooth flat
+# water and sand, crisp grout lines, and grain that the sharpening lifts back in dark water.
+SHARPEN_AMOUNT, SHARPEN_SIGMA = 0.6, 1.0
+
+
+def camera_processing(srgb: np.ndarray, iso: float) -> np.ndarray:
+    """uint8 sRGB (H, W, 3) -> uint8 sRGB after noise reduction and sharpening; `iso` is the
+    gain relative to a well-lit scene (1 = base ISO, up to 2)."""
+    smoothed = cv2.bilateralFilter(srgb, 5, 4.0 + 10.0 * (iso - 1.0), 1.5)
+    soft = cv2.GaussianBlur(smoothed, (0, 0), SHARPEN_SIGMA)
+    return cv2.addWeighted(smoothed, 1 + SHARPEN_AMOUNT, soft, -SHARPEN_AMOUNT, 0)
 
 
 def expose(image, params, rng, gains=None) -> tuple[np.ndarray, np.ndarray]:
-    """Vignetting, auto-exposure, shot and read noise, white balance: linear in, sRGB uint8 out.
+    """Vignetting, auto-exposure, shot and read noise, white balance, the camera's own noise
+    reduction and sharpening: linear in, sRGB uint8 out.
 
     Noise grows with the exposure gain, as raising ISO in dark, turbid water does. `gains` are
     white-balance multipliers (RGB); None means as shot. Returns the image and the gains used."""
@@ -178,10 +204,9 @@ def expose(image, params, rng, gains=None) -> tuple[np.ndarray, np.ndarray]:
     image = image * gain
     sigma = params["noise"] * iso * np.sqrt(np.clip(image, 0, None) / 0.18 + 0.05)
     image = image + sigma * rng.standard_normal(image.shape, dtype=np.float32)
-    image = _noise_reduction(image, iso)
     if gains is None:
         gains = np.ones(3, np.float32)
-    return to_srgb(image * gains), gains
+    return camera_processing(to_srgb(image * gains), iso), gains
 
 
 def grey_world_gains(image) -> np.ndarray:

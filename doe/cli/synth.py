@@ -15,7 +15,7 @@ from doe.core.errors import DoeError
 @click.option("--layout", help="aerial, oblique_wall, close_range or far_oblique.")
 @click.option("--images", type=int, help="Number of images.")
 @click.option("--size", help="Image size WIDTHxHEIGHT, e.g. 1024x768 (montage: per tile).")
-@click.option("--turbidity", default="clear", show_default=True, help="clear, T1, T2, T3 or T4.")
+@click.option("--turbidity", default="clear", show_default=True, help="clear, T1, T2, T2.5, T3, T3.5 or T4.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of scene and noise.")
 @click.option("--views", type=int, help="Macro presets: views on the ring.")
 @click.option("--stack", type=int, help="Macro presets: focus frames per view.")

@@ -27,7 +27,7 @@ class SyntheticSpec(Strict):
     layout: str | None = None
     images: int | None = Field(None, ge=2, description="number of images")
     size: str | None = Field(None, description="WIDTHxHEIGHT, e.g. 640x480")
-    turbidity: str | None = Field(None, description="clear, T1, T2, T3 or T4")
+    turbidity: str | None = Field(None, description="clear, T1, T2, T2.5, T3, T3.5 or T4")
     seed: int | None = None
 
 

@@ -14,7 +14,7 @@ def test_bad_turbidity_is_one_error_line(tmp_path, capsys):
     code = main(["synth", str(tmp_path / "s"), "--turbidity", "T9"])
     assert code == 1
     assert capsys.readouterr().err == (
-        "Error: turbidity: unknown value 'T9'; one of clear, T1, T2, T3, T4\n")
+        "Error: turbidity: unknown value 'T9'; one of clear, T1, T2, T2.5, T3, T3.5, T4\n")
     assert not (tmp_path / "s").exists()
 
 

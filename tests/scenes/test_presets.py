@@ -57,7 +57,8 @@ def test_misspellings_get_a_suggestion(spec, hint):
 
 
 def test_turbidity_levels_follow_coastal_water_types():
-    assert list(TURBIDITY) == ["clear", "T1", "T2", "T3", "T4"]
+    assert list(TURBIDITY) == ["clear", "T1", "T2", "T2.5", "T3", "T3.5", "T4"]
+    assert [TURBIDITY[k]["jerlov"] for k in TURBIDITY] == ["1C", "3C", "5C", "6C", "7C", "8C", "9C"]
     clear, worst = TURBIDITY["clear"]["beta_D"], TURBIDITY["T4"]["beta_D"]
     assert clear[0] == max(clear)                      # red attenuates most in clearer water
     assert worst[2] == max(worst) and worst[1] == min(worst)  # 9C: blue worst, green best

@@ -1,0 +1,64 @@
+"""The millimetre relief and the camera's own processing: what they do to a frame."""
+
+import numpy as np
+import pycolmap
+import pytest
+
+from scenes import detail, validate_spec, water
+from scenes.generate import _encode, _Set
+
+FLOOR_NORMALS = np.broadcast_to(np.float32([0, 0, 1]), (64, 64, 3))
+
+
+def _floor_points(x0: float, y0: float, step: float) -> np.ndarray:
+    ys, xs = np.mgrid[0:64, 0:64].astype(np.float32) * step
+    return np.stack([xs + x0, ys + y0, np.zeros_like(xs)], axis=-1)
+
+
+def test_relief_does_not_repeat_with_either_tile_period():
+    points = _floor_points(0.3, 0.2, 0.001)
+    fine = np.full((64, 64), 0.001, np.float32)
+    here = detail.surface_relief(points, FLOOR_NORMALS, fine, seed=1)
+    for period in (detail.TILES[0][0] * detail.TEXEL_M, detail.TILES[1][0] * detail.TEXEL_M):
+        there = detail.surface_relief(points + np.float32([period, 0, 0]), FLOOR_NORMALS, fine, 1)
+        assert np.corrcoef(here.ravel(), there.ravel())[0, 1] < 0.6
+    assert here.std() > 0.05
+
+
+def test_relief_averages_out_where_a_pixel_covers_centimetres():
+    points = _floor_points(0.1, 0.1, 0.001)
+    near = detail.surface_relief(points, FLOOR_NORMALS, np.full((64, 64), 0.001, np.float32), 2)
+    far = detail.surface_relief(points, FLOOR_NORMALS, np.full((64, 64), 0.2, np.float32), 2)
+    assert far.std() < 0.2 * near.std()
+
+
+def test_camera_processing_smooths_flat_noise_and_sharpens_edges():
+    rng = np.random.default_rng(0)
+    flat = np.clip(120 + 4 * rng.standard_normal((64, 64, 3)), 0, 255).astype(np.uint8)
+    out = water.camera_processing(flat, iso=1.5)
+    assert out.astype(float).std() < 0.8 * flat.astype(float).std()
+    edge = np.zeros((64, 64, 3), np.uint8)
+    edge[:, 32:] = 200
+    edge[:, :32] = 50
+    sharpened = water.camera_processing(edge, iso=1.0).astype(int)
+    assert sharpened[:, 32].min() > 200 and sharpened[:, 31].max() < 50      # overshoot
+
+
+def _keypoints(tmp_path, preset: str) -> float:
+    the_set = _Set(validate_spec({"preset": preset, "images": 2, "size": "320x240", "seed": 3}))
+    folder = tmp_path / preset
+    folder.mkdir()
+    for index in range(2):
+        (folder / f"{index}.jpg").write_bytes(_encode(the_set.image(index), the_set.params, the_set.K))
+    database = tmp_path / f"{preset}.db"
+    options = pycolmap.FeatureExtractionOptions()
+    options.num_threads, options.use_gpu = 1, False
+    pycolmap.extract_features(database, folder, extraction_options=options,
+                              device=pycolmap.Device.cpu)
+    with pycolmap.Database.open(database) as db:
+        return db.num_keypoints() / 2
+
+
+@pytest.mark.parametrize("rough, smooth", [("aerial_clean", "aerial_sand")])
+def test_stone_floors_give_sift_more_than_sand(tmp_path, rough, smooth):
+    assert _keypoints(tmp_path, rough) > 1.2 * _keypoints(tmp_path, smooth)
