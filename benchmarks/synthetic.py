@@ -3,15 +3,17 @@
 Prints, for a clear-water aerial set of 20 images at 1024x768, the registered fraction (target
 >= 95 %) and the camera-centre RMSE after a similarity alignment to the ground truth (target
 <= 1 % of the scene extent); then, for the same layout from clear water to T4, features per image
-and the registered fraction, which should fall as turbidity rises. Also the render time per image.
+and the registered fraction, which should fall gradually as turbidity rises (at least two levels
+strictly between 0 % and 100 %). Also the render time per image, wall and CPU, with the load.
 
-    python benchmarks/synthetic.py [--work DIR] [--images 20] [--size 1024x768]
+    python benchmarks/synthetic.py [--work DIR] [--images 20] [--size 1024x768] [--levels clear,T1,...]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import tempfile
 import time
@@ -66,13 +68,19 @@ def evaluate(set_dir: Path, work: Path) -> dict:
     return row
 
 
-def render_seconds(size: str, frames: int = 5) -> float:
-    """Mean time to render one frame (scene already built), water and JPEG encoding included."""
+def render_seconds(size: str, frames: int = 5) -> tuple[float, float]:
+    """Mean (wall, CPU) seconds to render one frame (scene already built), water and JPEG
+    encoding included; CPU time is what the machine's load does not inflate."""
     the_set = _Set(validate_spec({"preset": "aerial_clean", "size": size, "turbidity": "T2"}))
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for index in range(frames):
         _encode(the_set.image(index), the_set.params, the_set.K)
-    return (time.perf_counter() - start) / frames
+    return (time.perf_counter() - start) / frames, (time.process_time() - cpu) / frames
+
+
+def graded(rows: list) -> bool:
+    """At least two turbidity levels register a share strictly between none and all images."""
+    return sum(0 < row["registered"] < row["images"] for _, row in rows) >= 2
 
 
 def _line(label: str, row: dict) -> str:
@@ -84,9 +92,9 @@ def _line(label: str, row: dict) -> str:
             f" {relative} {row['sfm_s']:7.1f}")
 
 
-def sweep(work: Path, preset: str, images: int, size: str, seed: int) -> list:
+def sweep(work: Path, preset: str, images: int, size: str, seed: int, levels) -> list:
     rows = []
-    for level in TURBIDITY:
+    for level in levels:
         set_dir = generate_set(work / f"{preset}_{images}_{size}_{level}_{seed}", preset=preset,
                                images=images, size=size, turbidity=level, seed=seed)
         rows.append((level, evaluate(set_dir, work / "sfm" / set_dir.name)))
@@ -102,11 +110,17 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--small", default="12@640x480,12@320x240",
                         help="extra demo-sized sweeps, IMAGES@SIZE, comma separated ('' for none)")
+    parser.add_argument("--levels", default=",".join(TURBIDITY),
+                        help="turbidity levels, comma separated (the targets are checked on all)")
     args = parser.parse_args(argv)
+    levels = [level for level in args.levels.split(",") if level]
+    if any(level not in TURBIDITY for level in levels):
+        parser.error(f"--levels: choose from {', '.join(TURBIDITY)}")
     work = args.work or Path(tempfile.mkdtemp(prefix="synthetic-bench-"))
     pycolmap.logging.minloglevel = 2   # warnings and errors only: the table is the output
-    print(f"render: {render_seconds(args.size):.2f} s per {args.size} image (scene built once)",
-          flush=True)
+    wall, cpu = render_seconds(args.size)
+    print(f"render: {wall:.2f} s wall, {cpu:.2f} s CPU per {args.size} image (scene built once);"
+          f" load average {os.getloadavg()[0]:.2f}", flush=True)
     header = (f"{'set / water':<28} {'feat/img':>9} {'reg':>8} {'share':>8} {'RMSE mm':>9}"
               f" {'%extent':>8} {'SfM s':>7}")
     sweeps = [(args.images, args.size)] + [
@@ -115,14 +129,19 @@ def main(argv=None) -> int:
     for images, size in sweeps:
         print(f"\naerial_clean, {images} images at {size}, seed {args.seed}")
         print(header, flush=True)
-        rows = sweep(work, "aerial_clean", images, size, args.seed)
-        if (images, size) == (args.images, args.size):
+        rows = sweep(work, "aerial_clean", images, size, args.seed, levels)
+        if (images, size) == (args.images, args.size) and levels == list(TURBIDITY):
             clear = rows[0][1]
             ok &= clear["registered"] / clear["images"] >= 0.95
             ok &= clear["rmse"] <= 0.01 * clear["extent"]
             ok &= rows[-1][1]["registered"] < clear["registered"] or \
                 rows[-1][1]["features"] < 0.5 * clear["features"]
-    print(f"\ntargets met (clear >= 95 % registered, RMSE <= 1 % extent, T4 worse): {ok}")
+            ok &= graded(rows)
+    if levels != list(TURBIDITY):
+        print("\ntargets not checked: they need every turbidity level (--levels left out)")
+        return 0
+    print("\ntargets met (clear >= 95 % registered, RMSE <= 1 % extent, T4 worse, at least two"
+          f" levels strictly between 0 % and 100 % registered): {ok}")
     return 0 if ok else 1
 
 

@@ -35,4 +35,4 @@ def test_montage_has_one_tile_per_preset_and_level(tmp_path, monkeypatch):
     monkeypatch.setattr(generate, "PRESETS", {"far_oblique": {}, "wall_oblique": {}})
     assert main(["synth", str(tmp_path), "--montage", "--size", "64x48"]) == 0
     image = cv2.imread(str(tmp_path / "montage.png"))
-    assert image.shape == (2 * 48, 5 * 64, 3)
+    assert image.shape == (2 * 48, 7 * 64, 3)  # clear, T1, T2, T2.5, T3, T3.5, T4

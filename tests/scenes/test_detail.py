@@ -2,7 +2,6 @@
 
 import numpy as np
 import pycolmap
-import pytest
 
 from scenes import detail, validate_spec, water
 from scenes.generate import _encode, _Set
@@ -32,11 +31,11 @@ def test_relief_averages_out_where_a_pixel_covers_centimetres():
     assert far.std() < 0.2 * near.std()
 
 
-def test_camera_processing_smooths_flat_noise_and_sharpens_edges():
+def test_camera_noise_reduction_grows_with_the_gain_and_edges_are_sharpened():
     rng = np.random.default_rng(0)
     flat = np.clip(120 + 4 * rng.standard_normal((64, 64, 3)), 0, 255).astype(np.uint8)
-    out = water.camera_processing(flat, iso=1.5)
-    assert out.astype(float).std() < 0.8 * flat.astype(float).std()
+    base, high = (water.camera_processing(flat, iso=iso).astype(float).std() for iso in (1.0, 2.0))
+    assert high < 0.8 * flat.astype(float).std() and high < 0.5 * base
     edge = np.zeros((64, 64, 3), np.uint8)
     edge[:, 32:] = 200
     edge[:, :32] = 50
@@ -44,21 +43,21 @@ def test_camera_processing_smooths_flat_noise_and_sharpens_edges():
     assert sharpened[:, 32].min() > 200 and sharpened[:, 31].max() < 50      # overshoot
 
 
-def _keypoints(tmp_path, preset: str) -> float:
-    the_set = _Set(validate_spec({"preset": preset, "images": 2, "size": "320x240", "seed": 3}))
-    folder = tmp_path / preset
+def _keypoints(folder, the_set) -> float:
     folder.mkdir()
-    for index in range(2):
-        (folder / f"{index}.jpg").write_bytes(_encode(the_set.image(index), the_set.params, the_set.K))
-    database = tmp_path / f"{preset}.db"
+    (folder / "1.jpg").write_bytes(_encode(the_set.image(1), the_set.params, the_set.K))
     options = pycolmap.FeatureExtractionOptions()
     options.num_threads, options.use_gpu = 1, False
-    pycolmap.extract_features(database, folder, extraction_options=options,
+    pycolmap.extract_features(folder / "db.db", folder, extraction_options=options,
                               device=pycolmap.Device.cpu)
-    with pycolmap.Database.open(database) as db:
-        return db.num_keypoints() / 2
+    with pycolmap.Database.open(folder / "db.db") as db:
+        return db.num_keypoints()
 
 
-@pytest.mark.parametrize("rough, smooth", [("aerial_clean", "aerial_sand")])
-def test_stone_floors_give_sift_more_than_sand(tmp_path, rough, smooth):
-    assert _keypoints(tmp_path, rough) > 1.2 * _keypoints(tmp_path, smooth)
+def test_the_relief_gives_sift_more_keypoints(tmp_path, monkeypatch, small_spec):
+    # the scene of the shared small set (cached), seen larger so the millimetres show
+    the_set = _Set(validate_spec({**small_spec, "size": "640x480"}))
+    with_relief = _keypoints(tmp_path / "relief", the_set)
+    monkeypatch.setattr(detail, "surface_relief", lambda points, *_: np.zeros(points.shape[:2]))
+    without = _keypoints(tmp_path / "flat", the_set)
+    assert with_relief > 1.2 * without
