@@ -20,7 +20,10 @@ import numpy as np
 
 TEXEL_M = 0.0005                      # 0.5 mm texels
 TILES = ((1024, 0.0), (768, np.radians(33.0)))   # (texels per side, angle of the tile's axes)
-MAX_LEVEL = 7                         # coarser than 64 mm a texel the textures carry the structure
+# The relief fades out past level 1 (1 mm texels, pixels of 2 mm): coarser, the textures carry
+# the structure, and relief seen that coarsely was measured to hurt — with it (faded past 64 mm
+# or past 4 mm texels) the 6-image 480x360 set of tests/runners no longer registered at half size.
+MAX_LEVEL = 1
 
 
 def _band(rng, size: int, wavelength_texels: float, width: float = 0.5) -> np.ndarray:

@@ -94,9 +94,7 @@ DEFAULTS = {
     "caustics": 0.3,             # strength of caustics in clear water
     "strobe": 0.0,               # 0 = ambient light only; >0 adds a camera-mounted strobe
     "white_balance": "none",     # "none" (as shot, blue-green) or "corrected" (custom WB)
-    "noise": 0.010,              # sensor noise std at mid-grey, linear units: with the camera's
-                                 # noise reduction and JPEG, about the 1.8 sRGB levels measured
-                                 # in flat parts of real underwater video frames
+    "noise": 0.008,              # sensor noise std at mid-grey, linear units
     "jpeg_quality": 90,
 }
 

@@ -5,7 +5,7 @@ Image formation (per channel c, range z from the camera):
 with J the scene radiance: albedo times ambient light (sunlight filtered by the water column
 above, modulated by caustics on up-facing surfaces) plus an optional strobe. Then forward-scatter
 blur growing with range, marine snow, vignetting, auto-exposure, sensor noise, white balance and
-the camera's own noise reduction and sharpening. The albedo carries millimetre relief
+the camera's own noise reduction. The albedo carries millimetre relief
 (scenes.detail) on top of the textures.
 """
 
@@ -172,24 +172,21 @@ def marine_snow(image, ranges, focal: float, params, water, rng) -> np.ndarray:
     return (image * (1 - alpha) + colour * alpha).astype(np.float32)
 
 
-# In-camera processing after the sensor, on the 8-bit sRGB frame as cameras do it: an
-# edge-preserving noise reduction (a bilateral filter, the textbook model of it) that grows with
-# the gain, then unsharp-mask sharpening. Both are what real underwater frames show: smooth flat
-# water and sand, crisp grout lines, and grain that the sharpening lifts back in dark water.
-SHARPEN_AMOUNT, SHARPEN_SIGMA = 0.6, 1.0
-
-
-def camera_processing(srgb: np.ndarray, iso: float) -> np.ndarray:
-    """uint8 sRGB (H, W, 3) -> uint8 sRGB after noise reduction and sharpening; `iso` is the
-    gain relative to a well-lit scene (1 = base ISO, up to 2)."""
-    smoothed = cv2.bilateralFilter(srgb, 5, 4.0 + 10.0 * (iso - 1.0), 1.5)
-    soft = cv2.GaussianBlur(smoothed, (0, 0), SHARPEN_SIGMA)
-    return cv2.addWeighted(smoothed, 1 + SHARPEN_AMOUNT, soft, -SHARPEN_AMOUNT, 0)
+def _noise_reduction(image, iso: float):
+    """In-camera noise reduction at high ISO: a smoothing that grows with the gain. It trades
+    fine detail for less grain, as real cameras do in dark water — without it the grain of the
+    murkiest presets would give SIFT thousands of features that match nothing. (An edge-preserving
+    bilateral filter with unsharp-mask sharpening was tried for generator version 4: it left
+    half-size tiny sets too noisy to register, so this stays.)"""
+    sigma = 2.5 * (iso - 1.0)
+    if sigma < 0.05:
+        return image
+    return cv2.GaussianBlur(image, (0, 0), sigma)
 
 
 def expose(image, params, rng, gains=None) -> tuple[np.ndarray, np.ndarray]:
-    """Vignetting, auto-exposure, shot and read noise, white balance, the camera's own noise
-    reduction and sharpening: linear in, sRGB uint8 out.
+    """Vignetting, auto-exposure, shot and read noise, in-camera noise reduction, white balance:
+    linear in, sRGB uint8 out.
 
     Noise grows with the exposure gain, as raising ISO in dark, turbid water does. `gains` are
     white-balance multipliers (RGB); None means as shot. Returns the image and the gains used."""
@@ -204,9 +201,10 @@ def expose(image, params, rng, gains=None) -> tuple[np.ndarray, np.ndarray]:
     image = image * gain
     sigma = params["noise"] * iso * np.sqrt(np.clip(image, 0, None) / 0.18 + 0.05)
     image = image + sigma * rng.standard_normal(image.shape, dtype=np.float32)
+    image = _noise_reduction(image, iso)
     if gains is None:
         gains = np.ones(3, np.float32)
-    return camera_processing(to_srgb(image * gains), iso), gains
+    return to_srgb(image * gains), gains
 
 
 def grey_world_gains(image) -> np.ndarray:

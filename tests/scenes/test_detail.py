@@ -1,9 +1,9 @@
-"""The millimetre relief and the camera's own processing: what they do to a frame."""
+"""The millimetre relief: what it does to a frame."""
 
 import numpy as np
 import pycolmap
 
-from scenes import detail, validate_spec, water
+from scenes import detail, validate_spec
 from scenes.generate import _encode, _Set
 
 FLOOR_NORMALS = np.broadcast_to(np.float32([0, 0, 1]), (64, 64, 3))
@@ -31,18 +31,6 @@ def test_relief_averages_out_where_a_pixel_covers_centimetres():
     assert far.std() < 0.2 * near.std()
 
 
-def test_camera_noise_reduction_grows_with_the_gain_and_edges_are_sharpened():
-    rng = np.random.default_rng(0)
-    flat = np.clip(120 + 4 * rng.standard_normal((64, 64, 3)), 0, 255).astype(np.uint8)
-    base, high = (water.camera_processing(flat, iso=iso).astype(float).std() for iso in (1.0, 2.0))
-    assert high < 0.8 * flat.astype(float).std() and high < 0.5 * base
-    edge = np.zeros((64, 64, 3), np.uint8)
-    edge[:, 32:] = 200
-    edge[:, :32] = 50
-    sharpened = water.camera_processing(edge, iso=1.0).astype(int)
-    assert sharpened[:, 32].min() > 200 and sharpened[:, 31].max() < 50      # overshoot
-
-
 def _keypoints(folder, the_set) -> float:
     folder.mkdir()
     (folder / "1.jpg").write_bytes(_encode(the_set.image(1), the_set.params, the_set.K))
@@ -56,7 +44,7 @@ def _keypoints(folder, the_set) -> float:
 
 def test_the_relief_gives_sift_more_keypoints(tmp_path, monkeypatch, small_spec):
     # the scene of the shared small set (cached), seen larger so the millimetres show
-    the_set = _Set(validate_spec({**small_spec, "size": "640x480"}))
+    the_set = _Set(validate_spec({**small_spec, "size": "1280x960"}))
     with_relief = _keypoints(tmp_path / "relief", the_set)
     monkeypatch.setattr(detail, "surface_relief", lambda points, *_: np.zeros(points.shape[:2]))
     without = _keypoints(tmp_path / "flat", the_set)
