@@ -135,6 +135,8 @@ def surface_relief(points, normals, footprint, seed: int) -> np.ndarray:
     a, b = _plane_coordinates(points, normals)
     level = np.maximum(np.log2(np.maximum(footprint, 1e-6) / TEXEL_M), 0).astype(np.float32)
     total = np.zeros(footprint.shape, np.float32)
+    if level.min() >= MAX_LEVEL + 1:          # every pixel too coarse: no relief, skip the work
+        return total
     for (atlas, offsets, sides), (size, angle) in zip(relief_atlases(seed), TILES):
         zero = len(sides) - 1
         lower = np.minimum(level.astype(np.int32), zero)
