@@ -14,6 +14,7 @@ the material's 4th texture channel (rough stone 1, sand a third of that).
 from __future__ import annotations
 
 import functools
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -92,19 +93,31 @@ def _pyramid(tile: np.ndarray) -> list:
     return levels
 
 
-def _atlas(pyramid: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A tile's mip levels side by side in one image, each with a one-texel border copied from
-    its opposite edge (so bilinear sampling wraps), then a single zero texel standing for "past
-    the last level". Returns the atlas, each level's x offset and each level's side."""
-    levels = [*pyramid, np.zeros((1, 1), np.float32)]
+class _Atlas(NamedTuple):
+    """A tile's mip levels side by side in `image` (float32), and by level index two lookup
+    tables (1, 256) float32 for cv2.LUT: its x offset in the image and its scale 2^-level, the
+    factor from level-0 texel coordinates to that level's; `zero` indexes the level of zeros."""
+
+    image: np.ndarray
+    offsets: np.ndarray
+    scales: np.ndarray
+    zero: int
+
+
+def _atlas(pyramid: list) -> _Atlas:
+    """The atlas of a tile's mip levels, each with a one-texel border copied from its opposite
+    edge (so bilinear sampling wraps), then one more level of zeros standing for "past the last
+    level" (the next level's size, so it is addressed like the others)."""
+    levels = [*pyramid, np.zeros((max(pyramid[-1].shape[0] // 2, 1),) * 2, np.float32)]
     sides = [level.shape[0] for level in levels]
     atlas = np.zeros((sides[0] + 2, sum(side + 2 for side in sides)), np.float32)
-    offsets, x = [], 0
-    for level, side in zip(levels, sides):
+    offsets, scales = np.zeros((1, 256), np.float32), np.zeros((1, 256), np.float32)
+    x = 0
+    for index, (level, side) in enumerate(zip(levels, sides)):
         atlas[:side + 2, x:x + side + 2] = np.pad(level, 1, mode="wrap")
-        offsets.append(x + 1)
+        offsets[0, index], scales[0, index] = x + 1, 0.5 ** index
         x += side + 2
-    return atlas, np.array(offsets, np.float32), np.array(sides, np.float32)
+    return _Atlas(atlas, offsets, scales, len(pyramid))
 
 
 @functools.lru_cache(maxsize=4)
@@ -119,10 +132,25 @@ def _plane_coordinates(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndar
     (x, z) on faces looking mostly along x or y."""
     ax, ay, az = (np.abs(normals[..., i]) for i in range(3))
     flat = az >= np.maximum(ax, ay)
-    along_x = ~flat & (ax >= ay)
-    a = np.where(flat | ~along_x, points[..., 0], points[..., 1])
+    along_x = (ax >= ay) & ~flat
+    a = np.where(along_x, points[..., 1], points[..., 0])
     b = np.where(flat, points[..., 1], points[..., 2])
     return a, b
+
+
+def _wrap(x: np.ndarray, period: float) -> np.ndarray:
+    """x modulo period, by floor (np.mod is several times slower). Rounding can leave a result
+    a hair below 0 or at `period`, which the atlas's one-texel wrapped border absorbs."""
+    return x - np.floor(x * np.float32(1 / period)) * np.float32(period)
+
+
+def _mip_taps(level: np.ndarray, zero: int) -> list:
+    """The two levels each pixel blends, as uint8 indices (H, W) with float32 weights: floor(L)
+    with weight 1 - frac(L) and the next with frac(L), capped at `zero` (the level of zeros)."""
+    lower = np.minimum(np.floor(level), np.float32(zero))     # float32: no float64 upcast
+    frac = np.clip(level - lower, 0, 1)
+    lower = lower.astype(np.uint8)
+    return [(lower, 1 - frac), (np.minimum(lower + 1, zero).astype(np.uint8), frac)]
 
 
 def surface_relief(points, normals, footprint, seed: int) -> np.ndarray:
@@ -131,22 +159,25 @@ def surface_relief(points, normals, footprint, seed: int) -> np.ndarray:
 
     Each pixel blends the two mip levels around L = log2(footprint / TEXEL_M) (trilinear
     filtering): level floor(L) with weight 1 - frac(L), the next with frac(L); past the last
-    level the detail fades out (the atlas's zero texel)."""
+    level the detail fades out (the atlas's level of zeros). A tile coordinate at level k is
+    the level-0 one times 2^-k: side and scale halve together, so wrapping commutes with it."""
     a, b = _plane_coordinates(points, normals)
     level = np.maximum(np.log2(np.maximum(footprint, 1e-6) / TEXEL_M), 0).astype(np.float32)
     total = np.zeros(footprint.shape, np.float32)
     if level.min() >= MAX_LEVEL + 1:          # every pixel too coarse: no relief, skip the work
         return total
-    for (atlas, offsets, sides), (size, angle) in zip(relief_atlases(seed), TILES):
-        zero = len(sides) - 1
-        lower = np.minimum(level.astype(np.int32), zero)
-        frac = np.clip(level - lower, 0, 1)
-        c, s = float(np.cos(angle)), float(np.sin(angle))
-        u, v = c * a + s * b, -s * a + c * b                           # metres along the tile
-        for index, weight in ((lower, 1 - frac), (np.minimum(lower + 1, zero), frac)):
-            side = sides[index]
-            scale = side / np.float32(size * TEXEL_M)
-            map_x = offsets[index] + np.mod(u * scale, side)
-            map_y = 1 + np.mod(v * scale, side)
-            total += weight * cv2.remap(atlas, map_x, map_y, cv2.INTER_LINEAR)
+    taps = {}
+    for atlas, (size, angle) in zip(relief_atlases(seed), TILES):
+        if atlas.zero not in taps:
+            taps[atlas.zero] = _mip_taps(level, atlas.zero)
+        c, s = np.float32(np.cos(angle)), np.float32(np.sin(angle))
+        to_texels = np.float32(1 / TEXEL_M)
+        u = _wrap((c * a + s * b) * to_texels, size)       # level-0 texels along the tile
+        v = _wrap((c * b - s * a) * to_texels, size)
+        for index, weight in taps[atlas.zero]:
+            if index.min() == atlas.zero:      # only the level of zeros: nothing to add
+                continue
+            scale = cv2.LUT(index, atlas.scales)
+            map_x = cv2.LUT(index, atlas.offsets) + u * scale
+            total += weight * cv2.remap(atlas.image, map_x, 1 + v * scale, cv2.INTER_LINEAR)
     return total
