@@ -138,9 +138,10 @@ def _plane_coordinates(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndar
     return a, b
 
 
-def _wrap(x: np.ndarray, period: float) -> np.ndarray:
+def wrap(x: np.ndarray, period: float) -> np.ndarray:
     """x modulo period, by floor (np.mod is several times slower). Rounding can leave a result
-    a hair below 0 or at `period`, which the atlas's one-texel wrapped border absorbs."""
+    a hair below 0 or at `period`: sample it with a wrapped border (the atlas's one-texel
+    border here, cv2.BORDER_WRAP elsewhere)."""
     return x - np.floor(x * np.float32(1 / period)) * np.float32(period)
 
 
@@ -172,8 +173,8 @@ def surface_relief(points, normals, footprint, seed: int) -> np.ndarray:
             taps[atlas.zero] = _mip_taps(level, atlas.zero)
         c, s = np.float32(np.cos(angle)), np.float32(np.sin(angle))
         to_texels = np.float32(1 / TEXEL_M)
-        u = _wrap((c * a + s * b) * to_texels, size)       # level-0 texels along the tile
-        v = _wrap((c * b - s * a) * to_texels, size)
+        u = wrap((c * a + s * b) * to_texels, size)       # level-0 texels along the tile
+        v = wrap((c * b - s * a) * to_texels, size)
         for index, weight in taps[atlas.zero]:
             if index.min() == atlas.zero:      # only the level of zeros: nothing to add
                 continue

@@ -27,7 +27,8 @@ def _scene_for(params: dict):
 
 
 def frame_linear(scene, params: dict, K, pose, index: int) -> np.ndarray:
-    """Frame `index` in linear light, after the water and the particles, before the sensor."""
+    """Frame `index` (H, W, 3) float32 in linear light, after the water and the particles,
+    before the sensor."""
     R, t = pose
     coeffs = TURBIDITY[params["turbidity"]]
     rng = np.random.default_rng([params["seed"], 11, index])
@@ -37,7 +38,7 @@ def frame_linear(scene, params: dict, K, pose, index: int) -> np.ndarray:
     J, ranges = water.radiance(view, scene, rays, R, t, params, coeffs, rng)
     image = water.through_water(J, ranges, rays, R, params, coeffs)
     image = water.forward_scatter(image, ranges, coeffs)
-    return water.marine_snow(image, ranges, K[0, 0], params, coeffs, rng)
+    return water.interleaved(water.marine_snow(image, ranges, K[0, 0], params, coeffs, rng))
 
 
 def _encode(srgb: np.ndarray, params: dict, K) -> bytes:

@@ -63,96 +63,138 @@ def ambient_light(params: dict, water: dict) -> np.ndarray:
     return np.exp(-np.asarray(water["kd_down"], np.float32) * params["water_depth"])
 
 
+def ray_lengths(rays: np.ndarray) -> np.ndarray:
+    """|ray| (H, W) float32 of rays (H, W, 3), by components: np.linalg.norm reduces over the
+    short last axis several times slower."""
+    x, y, z = (rays[..., i] for i in range(3))
+    return np.sqrt(x * x + y * y + z * z)
+
+
+def _depths(view) -> np.ndarray:
+    """Depth (H, W) float32 along the optical axis to the surface at each pixel, 0 where none."""
+    return np.divide(np.float32(1), view.inv_depth, out=np.zeros_like(view.inv_depth),
+                     where=view.inv_depth > 0)
+
+
+def _ranges(depth: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Range (H, W) along each ray of length `lengths` (z = 1) to depth `depth`; inf where 0."""
+    return np.where(depth > 0, depth * lengths, np.float32(np.inf))
+
+
 def _world_points(rays, depth, R, t) -> np.ndarray:
-    """World coordinates (H, W, 3) of the surface seen at each pixel."""
-    centre = -R.T @ t
-    return (rays @ R.astype(np.float32)) * depth[..., None] + centre.astype(np.float32)
+    """World coordinates (H, W, 3) float32 of the surface seen at each pixel (the camera centre
+    where depth is 0): X = R^T (depth ray - t), one affine cv2.transform of the camera points."""
+    camera = cv2.merge([rays[..., i] * depth for i in range(3)])
+    to_world = np.column_stack([R.T, -R.T @ t]).astype(np.float32)
+    return cv2.transform(camera, to_world)
 
 
 def surface_ranges(view, rays) -> np.ndarray:
     """Range (H, W) float32 in metres along each pixel's ray to the surface it sees (inf: none)."""
-    hit = view.inv_depth > 0
-    depth = np.where(hit, 1.0 / np.where(hit, view.inv_depth, 1), np.inf).astype(np.float32)
-    return depth * np.linalg.norm(rays, axis=-1)
+    return _ranges(_depths(view), ray_lengths(rays))
+
+
+def _linear_planes(srgb: np.ndarray) -> list:
+    """uint8 sRGB (H, W, 3) -> its three channels as float32 linear planes (H, W)."""
+    return [cv2.LUT(plane, _SRGB_TO_LINEAR) for plane in cv2.split(srgb)]
 
 
 def radiance(view, scene, rays, R, t, params, water, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Scene radiance J (H, W, 3) at the surfaces, and the range (H, W) to them (inf: none)."""
-    hit = view.inv_depth > 0
-    depth = np.where(hit, 1.0 / np.where(hit, view.inv_depth, 1), np.inf).astype(np.float32)
-    ranges = surface_ranges(view, rays)
-    normals = np.array([q.normal for q in scene.quads] + [(0.0, 0.0, 1.0)], np.float32)[view.quad_id]
+    """Scene radiance J (3, H, W) float32, one plane per channel, at the surfaces, and the
+    range (H, W) to them (inf: none). Planes, not (H, W, 3): per-pixel factors then multiply
+    whole rows, where numpy's broadcasting over a last axis of 3 is several times slower."""
+    depth, lengths = _depths(view), ray_lengths(rays)
+    ranges = _ranges(depth, lengths)
+    table = np.array([q.normal for q in scene.quads] + [(0.0, 0.0, 1.0)], np.float32)
+    normals = np.take(table, view.quad_id, axis=0)          # quad_id -1 (none): the last row
     normal_z = normals[..., 2]
     light = 0.45 + 0.55 * np.clip(normal_z, 0, 1)          # skylight reaches up-facing faces best
-    points = _world_points(rays, np.where(hit, depth, 0), R, t)
-    albedo = to_linear(view.albedo) * (1 + _relief(view, rays, R, ranges, normals, points,
-                                                   params))[..., None]
+    points = _world_points(rays, depth, R, t)
+    relief = _relief(view, rays, R, ranges, lengths, normals, points, params)
     strength = params["caustics"] * water["caustics"]
     if strength > 0:
-        tile = caustic_tile(rng)
-        cells = tile.shape[0]
-        map_x = np.mod(points[..., 0] * cells, cells).astype(np.float32)
-        map_y = np.mod(points[..., 1] * cells, cells).astype(np.float32)
-        pattern = cv2.remap(tile, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
-        light = light * (1 + strength * (pattern - 1) * np.clip(normal_z, 0, 1))
-    J = albedo * light[..., None] * ambient_light(params, water)
+        light *= 1 + strength * (_caustics(points, rng) - 1) * np.clip(normal_z, 0, 1)
+    albedo = _linear_planes(view.albedo)
+    shade = light * (1 + relief)
+    J = np.stack([plane * (shade * sun) for plane, sun in zip(albedo, ambient_light(params, water))])
     if params["strobe"] > 0:
-        J += albedo * _strobe(rays, ranges, params["strobe"], water)
+        J += np.stack(albedo) * _strobe(lengths, ranges, params["strobe"], water)
     return J, ranges
 
 
-def _relief(view, rays, R, ranges, normals, points, params) -> np.ndarray:
+def _caustics(points, rng) -> np.ndarray:
+    """A new caustic tile (caustic_tile) laid on the world (x, y) of each pixel: (H, W)."""
+    tile = caustic_tile(rng)
+    cells = tile.shape[0]
+    map_x = detail.wrap(points[..., 0] * np.float32(cells), cells)
+    map_y = detail.wrap(points[..., 1] * np.float32(cells), cells)
+    return cv2.remap(tile, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
+
+
+def _relief(view, rays, R, ranges, lengths, normals, points, params) -> np.ndarray:
     """The millimetre detail (scenes.detail) at each pixel, scaled by its material's relief.
 
     A pixel's footprint on the surface is its angular size times the range, stretched by the
-    obliquity (capped at 5x, where the detail has long been averaged away)."""
+    obliquity 1 / |cos| (capped at 5x, where the detail has long been averaged away), with
+    cos = (R^T ray) . n / |ray|; the channel sums go through cv2.transform, which is faster than
+    numpy's reduction over a last axis of 3."""
     pixel_angle = float(abs(rays[0, 1, 0] - rays[0, 0, 0]))
-    directions = (rays @ R.astype(np.float32)) / np.linalg.norm(rays, axis=-1, keepdims=True)
-    cosine = np.maximum(np.abs((directions * normals).sum(axis=-1)), 0.2)
-    footprint = np.where(np.isfinite(ranges), ranges, 1e3) * pixel_angle / cosine
+    world_rays = cv2.transform(rays, np.ascontiguousarray(R.T, np.float32))
+    dot = cv2.transform(world_rays * normals, np.ones((1, 3), np.float32))
+    cosine = np.maximum(np.abs(dot) / lengths, 0.2)
+    footprint = np.where(np.isfinite(ranges), ranges, np.float32(1e3)) * pixel_angle / cosine
     d = detail.surface_relief(points, normals, footprint, params["seed"])
-    return np.clip(d * (view.relief.astype(np.float32) / 255.0), -0.9, None)
+    return np.clip(d * (view.relief * np.float32(1 / 255)), -0.9, None)
 
 
-def _strobe(rays, ranges, power, water) -> np.ndarray:
-    """A camera-mounted light: inverse-square falloff, attenuated on its way out, cos^3 beam."""
-    cos_axis = 1.0 / np.linalg.norm(rays, axis=-1)
-    r = np.where(np.isfinite(ranges), ranges, 1e3)[..., None]
+def _strobe(lengths, ranges, power, water) -> np.ndarray:
+    """A camera-mounted light (3, H, W): inverse-square falloff, attenuated on its way out,
+    cos^3 beam (cos = 1 / |ray| for rays with z = 1)."""
+    r = np.where(np.isfinite(ranges), ranges, np.float32(1e3))
+    falloff = power * 0.2 * (1 / lengths) ** 3 / np.maximum(r, 0.1) ** 2
     beta = np.asarray(water["beta_D"], np.float32)
-    return (power * 0.2 * cos_axis[..., None] ** 3 * np.exp(-beta * r) / np.maximum(r, 0.1) ** 2)
+    return np.stack([falloff * cv2.exp(-b * r) for b in beta])
 
 
 def through_water(J, ranges, rays, R, params, water) -> np.ndarray:
-    """I = J e^(-beta_D z) + B (1 - e^(-beta_B z)); B is lit by the ambient light and is a little
-    brighter looking up than looking down, as in open water."""
-    r = np.where(np.isfinite(ranges), ranges, 1e4)[..., None]
-    up = (rays @ R.astype(np.float32))[..., 2] / np.linalg.norm(rays, axis=-1)
-    veil = (0.75 + 0.5 * np.clip(up, -0.5, 1))[..., None]
-    B = np.asarray(water["B_inf"], np.float32) * ambient_light(params, water) * veil
-    direct = np.exp(-np.asarray(water["beta_D"], np.float32) * r)
-    back = 1 - np.exp(-np.asarray(water["beta_B"], np.float32) * r)
-    return (J * direct + B * back).astype(np.float32)
+    """I = J e^(-beta_D z) + B (1 - e^(-beta_B z)) on planes (3, H, W); B is lit by the ambient
+    light and is a little brighter looking up than looking down, as in open water."""
+    r = np.where(np.isfinite(ranges), ranges, np.float32(1e4))
+    x, y, z = (rays[..., i] for i in range(3))
+    Rz = np.asarray(R, np.float32)[:, 2]                   # float32: no float64 upcast
+    up = (Rz[0] * x + Rz[1] * y + Rz[2] * z) / ray_lengths(rays)
+    veil = 0.75 + 0.5 * np.clip(up, -0.5, 1)
+    B = np.asarray(water["B_inf"], np.float32) * ambient_light(params, water)
+    out = np.empty_like(J)
+    for c, (beta_D, beta_B) in enumerate(zip(water["beta_D"], water["beta_B"])):
+        direct, back = cv2.exp(np.float32(-beta_D) * r), 1 - cv2.exp(np.float32(-beta_B) * r)
+        out[c] = J[c] * direct + (B[c] * veil) * back
+    return out
 
 
 def forward_scatter(image, ranges, water) -> np.ndarray:
-    """Blur whose width grows with range: blend three blur levels by each pixel's range."""
-    width = image.shape[1]
+    """Blur whose width grows with range: blend three blur levels by each pixel's range.
+    On planes (3, H, W); a pixel at p = range / reference in [0, 2] takes the tent weights
+    max(1 - p, 0), 1 - |1 - p| and max(p - 1, 0) of the sharp, blurred and more blurred image."""
+    width = image.shape[2]
     finite = np.where(np.isfinite(ranges), ranges, 0)
     reference = float(np.percentile(finite[finite > 0], 75)) if (finite > 0).any() else 1.0
     sigmas = [water["forward_scatter"] * width * reference * k for k in (1.0, 2.0)]
-    layers = [image] + [cv2.GaussianBlur(image, (0, 0), max(s, 0.3)) for s in sigmas]
     position = np.clip(np.where(np.isfinite(ranges), ranges, 3 * reference) / reference, 0, 2)
-    low = np.minimum(position.astype(np.int32), 1)
-    frac = (position - low)[..., None]
-    out = np.where((low == 0)[..., None], layers[0] * (1 - frac) + layers[1] * frac,
-                   layers[1] * (1 - frac) + layers[2] * frac)
-    return out.astype(np.float32)
+    sharp, far = np.maximum(1 - position, 0), np.maximum(position - 1, 0)
+    middle = 1 - sharp - far
+    out = np.empty_like(image)
+    for c, plane in enumerate(image):
+        blurred = [cv2.GaussianBlur(plane, (0, 0), max(s, 0.3)) for s in sigmas]
+        out[c] = plane * sharp + blurred[0] * middle + blurred[1] * far
+    return out
 
 
 def marine_snow(image, ranges, focal: float, params, water, rng) -> np.ndarray:
     """Bright particles of 1-4 mm floating 0.15-2.5 m from the lens, new in every frame; those
-    farther than the surface behind them are hidden, near ones are large and defocused."""
-    height, width = image.shape[:2]
+    farther than the surface behind them are hidden, near ones are large and defocused.
+    On planes (3, H, W)."""
+    height, width = image.shape[1:]
     count = int(water["snow"] * width * height / 1e6)
     alpha = np.zeros((height, width), np.float32)
     xs, ys = rng.uniform(0, width, count), rng.uniform(0, height, count)
@@ -167,9 +209,15 @@ def marine_snow(image, ranges, focal: float, params, water, rng) -> np.ndarray:
             radius = float(np.clip(focal * s / d, 0.7, 12.0))
             cv2.circle(alpha, (int(x * 16), int(y * 16)), int(radius * 16), float(a), -1,
                        cv2.LINE_AA, shift=4)
-    alpha = np.clip(cv2.GaussianBlur(alpha, (0, 0), 1.0), 0, 1)[..., None]
-    colour = 0.6 * ambient_light(params, water) + 0.4 * image.mean(axis=(0, 1))
-    return (image * (1 - alpha) + colour * alpha).astype(np.float32)
+    alpha = np.clip(cv2.GaussianBlur(alpha, (0, 0), 1.0), 0, 1)
+    colour = 0.6 * ambient_light(params, water) + 0.4 * image.mean(axis=(1, 2))
+    return np.stack([plane * (1 - alpha) + np.float32(c) * alpha
+                     for plane, c in zip(image, colour)])
+
+
+def interleaved(planes: np.ndarray) -> np.ndarray:
+    """Planes (3, H, W) -> an image (H, W, 3) of the same dtype."""
+    return cv2.merge(list(planes))
 
 
 def _noise_reduction(image, iso: float):
