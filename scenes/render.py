@@ -60,16 +60,19 @@ def _clip_to_frame(points: np.ndarray, width: int, height: int) -> np.ndarray:
     return points
 
 
-def _pieces(quad):
-    """The quad cut into a grid of rectangles, each as its 4 world corners (4, 3)."""
+def _piece_grid(quad) -> np.ndarray:
+    """The corners of the grid of rectangles the quad is cut into: (n_u + 1, n_v + 1, 3) world
+    points, piece (i, j) having corners [i, j], [i + 1, j], [i + 1, j + 1], [i, j + 1]."""
     n_u = max(1, int(np.ceil(np.linalg.norm(quad.u) / quad.cell)))
     n_v = max(1, int(np.ceil(np.linalg.norm(quad.v) / quad.cell)))
-    for i in range(n_u):
-        for j in range(n_v):
-            a0, a1, b0, b1 = i / n_u, (i + 1) / n_u, j / n_v, (j + 1) / n_v
-            corners = [quad.origin + a * quad.u + b * quad.v
-                       for a, b in ((a0, b0), (a1, b0), (a1, b1), (a0, b1))]
-            yield np.array(corners)
+    a = (np.arange(n_u + 1) / n_u)[:, None, None]
+    b = (np.arange(n_v + 1) / n_v)[None, :, None]
+    return quad.origin + a * quad.u + b * quad.v
+
+
+def _piece_corners(grid: np.ndarray) -> np.ndarray:
+    """Each piece's 4 corners in order (n_u, n_v, 4, D) from a grid of corners (n_u+1, n_v+1, D)."""
+    return np.stack([grid[:-1, :-1], grid[1:, :-1], grid[1:, 1:], grid[:-1, 1:]], axis=2)
 
 
 def texel_homography(quad, K_cv, R, t) -> np.ndarray:
@@ -80,11 +83,11 @@ def texel_homography(quad, K_cv, R, t) -> np.ndarray:
     return K_cv @ np.column_stack([R @ du, R @ dv, R @ origin + t])
 
 
-def _mip_level(H0: np.ndarray, point, levels: int) -> int:
-    """The pyramid level whose texels are about one pixel in size around image point `point`."""
-    inv = np.linalg.inv(H0)
+def _mip_level(inv_H0: np.ndarray, point, levels: int) -> int:
+    """The pyramid level whose texels are about one pixel in size around image point `point`;
+    inv_H0 is the inverse of the level-0 texel homography (pixels to texels)."""
     p = np.array([[point[0], point[1], 1.0], [point[0] + 1, point[1], 1.0],
-                  [point[0], point[1] + 1, 1.0]]) @ inv.T
+                  [point[0], point[1] + 1, 1.0]]) @ inv_H0.T
     p = p[:, :2] / p[:, 2:]
     (ax, ay), (bx, by) = p[1] - p[0], p[2] - p[0]
     area = abs(ax * by - ay * bx)
@@ -110,10 +113,27 @@ class _Frame:
         n_cam = self.R @ quad.normal
         e = float(n_cam @ (self.R @ quad.origin + self.t))  # plane: n_cam . X = e, with e < 0
         plane = np.linalg.inv(self.K_cv).T @ n_cam / e      # inverse depth = plane . (x, y, 1)
-        for corners in _pieces(quad):
-            self._draw_piece(quad, index, corners, H0, plane)
+        inv_H0 = np.linalg.inv(H0)
+        corners = _piece_corners(_piece_grid(quad))
+        for i, j in zip(*np.nonzero(self._may_show(corners))):
+            self._draw_piece(quad, index, corners[i, j], H0, inv_H0, plane)
 
-    def _draw_piece(self, quad, index, corners, H0, plane) -> None:
+    def _may_show(self, corners: np.ndarray) -> np.ndarray:
+        """Which pieces (n_u, n_v) of corners (n_u, n_v, 4, 3) can reach the frame: all but
+        those wholly closer than NEAR or wholly in front but beyond one side of the enlarged
+        frame, exactly the pieces the clipping in _draw_piece would empty. Tested for all
+        pieces at once, since most are off-frame and clipping them one by one is slow."""
+        cam = corners @ self.R.T + self.t
+        behind = (cam[..., 2] < NEAR).all(-1)
+        in_front = (cam[..., 2] >= NEAR).all(-1)
+        pix = cam @ self.K_cv.T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x, y = pix[..., 0] / pix[..., 2], pix[..., 1] / pix[..., 2]
+        outside = ((x < -2.0).all(-1) | (x > self.width + 1.0).all(-1)
+                   | (y < -2.0).all(-1) | (y > self.height + 1.0).all(-1))
+        return ~behind & ~(in_front & outside)
+
+    def _draw_piece(self, quad, index, corners, H0, inv_H0, plane) -> None:
         cam = clip_polygon(corners @ self.R.T + self.t, (0, 0, 1), NEAR)
         if len(cam) < 3:
             return
@@ -128,12 +148,13 @@ class _Frame:
         mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
         cv2.fillConvexPoly(mask, np.round((poly - (x0, y0)) * 256).astype(np.int32), 1,
                            lineType=cv2.LINE_8, shift=8)
-        ys, xs = np.mgrid[y0:y1, x0:x1].astype(np.float32)
-        inv = plane[0] * xs + plane[1] * ys + plane[2]
+        # inverse depth is affine in (x, y): a row plus a column, no coordinate grids needed
+        inv = ((plane[0] * np.arange(x0, x1, dtype=np.float32))[None, :]
+               + (plane[1] * np.arange(y0, y1, dtype=np.float32))[:, None] + plane[2])
         write = (mask > 0) & (inv > self.inv_depth[y0:y1, x0:x1])
         if not write.any():
             return
-        level = _mip_level(H0, poly.mean(0), len(quad.levels))
+        level = _mip_level(inv_H0, poly.mean(0), len(quad.levels))
         scale = np.diag([2.0 ** level, 2.0 ** level, 1.0])  # pyrDown texel i sits at 2i below
         to_texel = np.linalg.inv(H0 @ scale) @ np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1.0]])
         texels = cv2.warpPerspective(quad.levels[level], to_texel, (x1 - x0, y1 - y0),
@@ -141,8 +162,10 @@ class _Frame:
                                      borderMode=cv2.BORDER_REPLICATE)
         if texels.shape[2] == 3:
             texels = np.dstack([texels, np.full(texels.shape[:2], 255, np.uint8)])
-        self.albedo[y0:y1, x0:x1][write] = texels[write]
-        self.inv_depth[y0:y1, x0:x1][write] = inv[write]
+        # an RGBA texel as one uint32: a masked copy of whole texels, 4x fewer elements
+        np.copyto(self.albedo[y0:y1, x0:x1].view(np.uint32)[..., 0],
+                  np.ascontiguousarray(texels).view(np.uint32)[..., 0], where=write)
+        np.copyto(self.inv_depth[y0:y1, x0:x1], inv, where=write, casting="same_kind")
         self.quad_id[y0:y1, x0:x1][write] = index
 
 
@@ -153,5 +176,5 @@ def render_view(scene, K, R, t, size) -> View:
     frame = _Frame(K, R, t, size)
     for index, quad in enumerate(scene.quads):
         frame.draw(quad, index)
-    return View(np.ascontiguousarray(frame.albedo[..., :3]), frame.inv_depth, frame.quad_id,
-                np.ascontiguousarray(frame.albedo[..., 3]))
+    return View(cv2.cvtColor(frame.albedo, cv2.COLOR_RGBA2RGB), frame.inv_depth, frame.quad_id,
+                cv2.extractChannel(frame.albedo, 3))

@@ -11,6 +11,8 @@ the camera's own noise reduction. The albedo carries millimetre relief
 
 from __future__ import annotations
 
+import functools
+
 import cv2
 import numpy as np
 
@@ -31,8 +33,10 @@ def to_linear(srgb: np.ndarray) -> np.ndarray:
 
 def to_srgb(linear: np.ndarray) -> np.ndarray:
     """float linear -> uint8 sRGB, clipping at 0 and 1."""
-    index = np.clip(linear * (_ENCODE_STEPS - 1) + 0.5, 0, _ENCODE_STEPS - 1).astype(np.int32)
-    return _LINEAR_TO_SRGB[index]
+    index = linear * np.float32(_ENCODE_STEPS - 1)       # in place from here: fewer temporaries
+    index += 0.5
+    np.clip(index, 0, _ENCODE_STEPS - 1, out=index)
+    return np.take(_LINEAR_TO_SRGB, index.astype(np.uint16))
 
 
 def pixel_rays(K_cv: np.ndarray, size) -> np.ndarray:
@@ -44,14 +48,23 @@ def pixel_rays(K_cv: np.ndarray, size) -> np.ndarray:
                      Kinv[1, 1] * ys + Kinv[1, 2], np.ones_like(xs)], axis=-1)
 
 
-def caustic_tile(rng, size: int = 256, cells: float = 7.0) -> np.ndarray:
-    """A periodic pattern of bright curved lines, mean 1: zero crossings of band-limited noise.
-
-    The tile spans one metre of floor; a new tile per frame makes the light move between images."""
+@functools.lru_cache(maxsize=4)
+def _caustic_band(size: int, cells: float) -> np.ndarray:
+    """The ring of spatial frequencies (size, size) float64 around `cells` cycles per tile."""
     fy, fx = np.meshgrid(np.fft.fftfreq(size) * size, np.fft.fftfreq(size) * size, indexing="ij")
     radius = np.hypot(fx, fy)
-    band = np.exp(-((radius - cells) / (0.35 * cells)) ** 2)
-    spectrum = band * np.exp(2j * np.pi * rng.uniform(0, 1, (size, size)))
+    return np.exp(-((radius - cells) / (0.35 * cells)) ** 2)
+
+
+def caustic_tile(rng, size: int = 256, cells: float = 7.0) -> np.ndarray:
+    """A periodic pattern of bright curved lines, mean 1: zero crossings of band-limited noise
+    (the band's spectrum with uniformly random phases).
+
+    The tile spans one metre of floor; a new tile per frame makes the light move between images."""
+    band = _caustic_band(size, cells)
+    phase = 2 * np.pi * rng.uniform(0, 1, (size, size))
+    spectrum = np.empty(band.shape, np.complex128)      # band e^(i phase), without complex exp
+    spectrum.real, spectrum.imag = band * np.cos(phase), band * np.sin(phase)
     field = np.real(np.fft.ifft2(spectrum))
     field /= field.std()
     lines = 0.4 + np.exp(-(field / 0.3) ** 2) + 0.3 * np.exp(-(field / 0.8) ** 2)
@@ -63,11 +76,15 @@ def ambient_light(params: dict, water: dict) -> np.ndarray:
     return np.exp(-np.asarray(water["kd_down"], np.float32) * params["water_depth"])
 
 
+def _channel_sum(image: np.ndarray, weights=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """sum_c weights[c] image[..., c]: (H, W, 3) -> (H, W) float32. cv2.transform does it
+    several times faster than numpy's reductions or matmul over a last axis of 3."""
+    return cv2.transform(image, np.float32([weights]))
+
+
 def ray_lengths(rays: np.ndarray) -> np.ndarray:
-    """|ray| (H, W) float32 of rays (H, W, 3), by components: np.linalg.norm reduces over the
-    short last axis several times slower."""
-    x, y, z = (rays[..., i] for i in range(3))
-    return np.sqrt(x * x + y * y + z * z)
+    """|ray| (H, W) float32 of rays (H, W, 3)."""
+    return np.sqrt(_channel_sum(rays * rays))
 
 
 def _depths(view) -> np.ndarray:
@@ -136,11 +153,10 @@ def _relief(view, rays, R, ranges, lengths, normals, points, params) -> np.ndarr
 
     A pixel's footprint on the surface is its angular size times the range, stretched by the
     obliquity 1 / |cos| (capped at 5x, where the detail has long been averaged away), with
-    cos = (R^T ray) . n / |ray|; the channel sums go through cv2.transform, which is faster than
-    numpy's reduction over a last axis of 3."""
+    cos = (R^T ray) . n / |ray|."""
     pixel_angle = float(abs(rays[0, 1, 0] - rays[0, 0, 0]))
     world_rays = cv2.transform(rays, np.ascontiguousarray(R.T, np.float32))
-    dot = cv2.transform(world_rays * normals, np.ones((1, 3), np.float32))
+    dot = _channel_sum(world_rays * normals)
     cosine = np.maximum(np.abs(dot) / lengths, 0.2)
     footprint = np.where(np.isfinite(ranges), ranges, np.float32(1e3)) * pixel_angle / cosine
     d = detail.surface_relief(points, normals, footprint, params["seed"])
@@ -160,9 +176,7 @@ def through_water(J, ranges, rays, R, params, water) -> np.ndarray:
     """I = J e^(-beta_D z) + B (1 - e^(-beta_B z)) on planes (3, H, W); B is lit by the ambient
     light and is a little brighter looking up than looking down, as in open water."""
     r = np.where(np.isfinite(ranges), ranges, np.float32(1e4))
-    x, y, z = (rays[..., i] for i in range(3))
-    Rz = np.asarray(R, np.float32)[:, 2]                   # float32: no float64 upcast
-    up = (Rz[0] * x + Rz[1] * y + Rz[2] * z) / ray_lengths(rays)
+    up = _channel_sum(rays, R[:, 2]) / ray_lengths(rays)   # world z of the unit ray
     veil = 0.75 + 0.5 * np.clip(up, -0.5, 1)
     B = np.asarray(water["B_inf"], np.float32) * ambient_light(params, water)
     out = np.empty_like(J)
@@ -232,23 +246,43 @@ def _noise_reduction(image, iso: float):
     return cv2.GaussianBlur(image, (0, 0), sigma)
 
 
+@functools.lru_cache(maxsize=4)
+def _vignette(height: int, width: int) -> np.ndarray:
+    """The vignetting factor 1 - 0.3 r^2 (H, W, 3) float32, read-only, with r the distance from
+    the image centre over half the diagonal; one per frame size."""
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
+    r2 = ((xx - width / 2) ** 2 + (yy - height / 2) ** 2) / (0.25 * (width ** 2 + height ** 2))
+    factor = np.repeat((1 - 0.3 * r2)[..., None], 3, axis=2)
+    factor.flags.writeable = False
+    return factor
+
+
+def _sensor_noise(image, scale: float, rng) -> np.ndarray:
+    """Shot and read noise, std scale sqrt(max(I, 0) / 0.18 + 0.05): same shape and dtype as
+    image (computed in place, to spare full-frame temporaries)."""
+    sigma = np.maximum(image, 0)
+    sigma /= 0.18
+    sigma += 0.05
+    np.sqrt(sigma, out=sigma)
+    sigma *= scale
+    noise = rng.standard_normal(image.shape, dtype=np.float32)
+    noise *= sigma
+    return noise
+
+
 def expose(image, params, rng, gains=None) -> tuple[np.ndarray, np.ndarray]:
     """Vignetting, auto-exposure, shot and read noise, in-camera noise reduction, white balance:
     linear in, sRGB uint8 out.
 
     Noise grows with the exposure gain, as raising ISO in dark, turbid water does. `gains` are
     white-balance multipliers (RGB); None means as shot. Returns the image and the gains used."""
-    height, width = image.shape[:2]
-    yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
-    r2 = ((xx - width / 2) ** 2 + (yy - height / 2) ** 2) / (0.25 * (width ** 2 + height ** 2))
-    image = image * (1 - 0.3 * r2)[..., None]
-    luminance = float((image @ np.array([0.2126, 0.7152, 0.0722], np.float32)).mean())
+    image = image * _vignette(*image.shape[:2])
+    luminance = float(_channel_sum(image, (0.2126, 0.7152, 0.0722)).mean())
     gain = 0.18 / max(luminance, 1e-6)
     # 3.6: the gain of a well-lit scene; capped, as the camera's own noise reduction would
-    iso = min(np.sqrt(max(gain / 3.6, 1.0)), 2.0)
-    image = image * gain
-    sigma = params["noise"] * iso * np.sqrt(np.clip(image, 0, None) / 0.18 + 0.05)
-    image = image + sigma * rng.standard_normal(image.shape, dtype=np.float32)
+    iso = float(min(np.sqrt(max(gain / 3.6, 1.0)), 2.0))   # a float: keeps the image float32
+    image *= gain
+    image += _sensor_noise(image, params["noise"] * iso, rng)
     image = _noise_reduction(image, iso)
     if gains is None:
         gains = np.ones(3, np.float32)
