@@ -105,14 +105,17 @@ class _Frame:
         self.inv_depth = np.zeros((self.height, self.width), np.float32)
         self.quad_id = np.full((self.height, self.width), -1, np.int16)
         self.centre = -self.R.T @ self.t
+        self.inv_K_cv = np.linalg.inv(self.K_cv)
 
     def draw(self, quad, index: int) -> None:
         if np.dot(self.centre - quad.origin, quad.normal) <= 1e-9:
             return                                          # seen from behind
+        if not self._may_show(quad.corners()[None, None])[0, 0]:
+            return            # the whole quad off-frame, so each of its (convex) pieces too
         H0 = texel_homography(quad, self.K_cv, self.R, self.t)
         n_cam = self.R @ quad.normal
         e = float(n_cam @ (self.R @ quad.origin + self.t))  # plane: n_cam . X = e, with e < 0
-        plane = np.linalg.inv(self.K_cv).T @ n_cam / e      # inverse depth = plane . (x, y, 1)
+        plane = self.inv_K_cv.T @ n_cam / e                 # inverse depth = plane . (x, y, 1)
         inv_H0 = np.linalg.inv(H0)
         corners = _piece_corners(_piece_grid(quad))
         for i, j in zip(*np.nonzero(self._may_show(corners))):
@@ -122,7 +125,9 @@ class _Frame:
         """Which pieces (n_u, n_v) of corners (n_u, n_v, 4, 3) can reach the frame: all but
         those wholly closer than NEAR or wholly in front but beyond one side of the enlarged
         frame, exactly the pieces the clipping in _draw_piece would empty. Tested for all
-        pieces at once, since most are off-frame and clipping them one by one is slow."""
+        pieces at once, since most are off-frame and clipping them one by one is slow. Both
+        tests are half-spaces in camera space (z < NEAR, x + 2 z < 0, ...), so what fails for a
+        polygon's corners fails for every point inside it."""
         cam = corners @ self.R.T + self.t
         behind = (cam[..., 2] < NEAR).all(-1)
         in_front = (cam[..., 2] >= NEAR).all(-1)

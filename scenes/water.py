@@ -191,8 +191,8 @@ def forward_scatter(image, ranges, water) -> np.ndarray:
     On planes (3, H, W); a pixel at p = range / reference in [0, 2] takes the tent weights
     max(1 - p, 0), 1 - |1 - p| and max(p - 1, 0) of the sharp, blurred and more blurred image."""
     width = image.shape[2]
-    finite = np.where(np.isfinite(ranges), ranges, 0)
-    reference = float(np.percentile(finite[finite > 0], 75)) if (finite > 0).any() else 1.0
+    finite = ranges[ranges < np.inf]                        # ranges are > 0 where finite
+    reference = float(np.percentile(finite, 75)) if finite.size else 1.0
     sigmas = [water["forward_scatter"] * width * reference * k for k in (1.0, 2.0)]
     position = np.clip(np.where(np.isfinite(ranges), ranges, 3 * reference) / reference, 0, 2)
     sharp, far = np.maximum(1 - position, 0), np.maximum(position - 1, 0)
