@@ -199,9 +199,44 @@ def forward_scatter(image, ranges, water) -> np.ndarray:
     middle = 1 - sharp - far
     out = np.empty_like(image)
     for c, plane in enumerate(image):
-        blurred = [cv2.GaussianBlur(plane, (0, 0), max(s, 0.3)) for s in sigmas]
+        blurred = _blurred(plane, [max(s, 0.3) for s in sigmas])
         out[c] = plane * sharp + blurred[0] * middle + blurred[1] * far
     return out
+
+
+# px: blurred this much, a plane has no detail left that halving its resolution would alias (its
+# spectrum is down by e^-11 at half the Nyquist frequency), so wider blurs can go on at half size
+_SMOOTH = 3.0
+
+
+def _blurred(plane, sigmas) -> list:
+    """`plane` (H, W) float32 Gaussian-blurred by each of the increasing `sigmas` (px).
+
+    A blur of std s costs O(s) per pixel, and forward scatter in far views reaches s ~ 50 px.
+    So a blur wider than 2 _SMOOTH, or one that can start from a layer already blurred by at
+    least _SMOOTH, adds its remaining variance at half resolution (_widen); narrower ones are
+    exact. The difference from exact blurs is ~0.1 % of the value at most."""
+    layers, base = [], None          # base: the widest layer blurred by >= _SMOOTH, its std
+    for sigma in sigmas:
+        if base is None and sigma > 2 * _SMOOTH:
+            base = (cv2.GaussianBlur(plane, (0, 0), _SMOOTH), _SMOOTH)
+        layer = cv2.GaussianBlur(plane, (0, 0), sigma) if base is None else _widen(*base, sigma)
+        layers.append(layer)
+        if sigma >= _SMOOTH:
+            base = (layer, sigma)
+    return layers
+
+
+def _widen(smooth, have: float, sigma: float) -> np.ndarray:
+    """A plane already Gaussian-blurred by `have` >= _SMOOTH px, blurred on to std `sigma`:
+    2x2 area downsampling (variance 1/4 px^2), the rest of the variance sigma^2 - have^2 - 1/4
+    as a Gaussian at half size, bicubic upsampling."""
+    height, width = smooth.shape
+    small = cv2.resize(smooth, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
+    rest = np.sqrt(max(sigma ** 2 - have ** 2 - 0.25, 0.0)) / 2     # in half-size pixels
+    if rest > 0.1:
+        small = cv2.GaussianBlur(small, (0, 0), rest)
+    return cv2.resize(small, (width, height), interpolation=cv2.INTER_CUBIC)
 
 
 def marine_snow(image, ranges, focal: float, params, water, rng) -> np.ndarray:
