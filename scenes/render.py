@@ -42,6 +42,8 @@ def clip_polygon(points: np.ndarray, normal, offset: float) -> np.ndarray:
     if len(points) == 0:
         return points
     side = points @ np.asarray(normal, dtype=np.float64) - offset
+    if (side >= 0).all():                 # wholly kept: the common case, without the loop
+        return points
     kept = []
     for i in range(len(points)):
         j = (i + 1) % len(points)
@@ -54,6 +56,9 @@ def clip_polygon(points: np.ndarray, normal, offset: float) -> np.ndarray:
 
 def _clip_to_frame(points: np.ndarray, width: int, height: int) -> np.ndarray:
     """Clip projected points to a slightly enlarged frame, keeping polygon coordinates small."""
+    low, high = points.min(0), points.max(0)
+    if low[0] >= -2.0 and low[1] >= -2.0 and high[0] <= width + 1.0 and high[1] <= height + 1.0:
+        return points                     # wholly inside: nothing to clip
     for normal, offset in (((1, 0), -2.0), ((-1, 0), -(width + 1.0)),
                            ((0, 1), -2.0), ((0, -1), -(height + 1.0))):
         points = clip_polygon(points, normal, offset)
@@ -95,6 +100,20 @@ def _mip_level(inv_H0: np.ndarray, point, levels: int) -> int:
     return min(max(level, 0), levels - 1)
 
 
+class _TexelMaps:
+    """A quad's homographies from image pixels to the texels of each mip level, made once per
+    level: a quad's pieces ask for the same few."""
+
+    def __init__(self, H0: np.ndarray):
+        self.H0, self.by_level = H0, {}
+
+    def __call__(self, level: int) -> np.ndarray:
+        if level not in self.by_level:
+            scale = np.diag([2.0 ** level, 2.0 ** level, 1.0])  # pyrDown texel i sits at 2i below
+            self.by_level[level] = np.linalg.inv(self.H0 @ scale)
+        return self.by_level[level]
+
+
 class _Frame:
     """The buffers of one frame being drawn, and the camera that draws it."""
 
@@ -116,10 +135,10 @@ class _Frame:
         n_cam = self.R @ quad.normal
         e = float(n_cam @ (self.R @ quad.origin + self.t))  # plane: n_cam . X = e, with e < 0
         plane = self.inv_K_cv.T @ n_cam / e                 # inverse depth = plane . (x, y, 1)
-        inv_H0 = np.linalg.inv(H0)
+        inv_H0, texel_maps = np.linalg.inv(H0), _TexelMaps(H0)
         corners = _piece_corners(_piece_grid(quad))
         for i, j in zip(*np.nonzero(self._may_show(corners))):
-            self._draw_piece(quad, index, corners[i, j], H0, inv_H0, plane)
+            self._draw_piece(quad, index, corners[i, j], texel_maps, inv_H0, plane)
 
     def _may_show(self, corners: np.ndarray) -> np.ndarray:
         """Which pieces (n_u, n_v) of corners (n_u, n_v, 4, 3) can reach the frame: all but
@@ -138,7 +157,7 @@ class _Frame:
                    | (y < -2.0).all(-1) | (y > self.height + 1.0).all(-1))
         return ~behind & ~(in_front & outside)
 
-    def _draw_piece(self, quad, index, corners, H0, inv_H0, plane) -> None:
+    def _draw_piece(self, quad, index, corners, texel_maps, inv_H0, plane) -> None:
         cam = clip_polygon(corners @ self.R.T + self.t, (0, 0, 1), NEAR)
         if len(cam) < 3:
             return
@@ -160,8 +179,7 @@ class _Frame:
         if not write.any():
             return
         level = _mip_level(inv_H0, poly.mean(0), len(quad.levels))
-        scale = np.diag([2.0 ** level, 2.0 ** level, 1.0])  # pyrDown texel i sits at 2i below
-        to_texel = np.linalg.inv(H0 @ scale) @ np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1.0]])
+        to_texel = texel_maps(level) @ np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1.0]])
         texels = cv2.warpPerspective(quad.levels[level], to_texel, (x1 - x0, y1 - y0),
                                      flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                                      borderMode=cv2.BORDER_REPLICATE)
