@@ -255,7 +255,7 @@ def marine_snow(image, ranges, focal: float, params, water, rng) -> np.ndarray:
     strength = rng.uniform(0.3, 0.9, count) * np.exp(-beta * distance)
     for x, y, d, s, a in zip(xs, ys, distance, size, strength):
         if d < ranges[int(y), int(x)]:
-            radius = float(np.clip(focal * s / d, 0.7, 12.0))
+            radius = min(max(float(focal * s / d), 0.7), 12.0)      # scalars: no np.clip
             cv2.circle(alpha, (int(x * 16), int(y * 16)), int(radius * 16), float(a), -1,
                        cv2.LINE_AA, shift=4)
     alpha = np.clip(cv2.GaussianBlur(alpha, (0, 0), 1.0), 0, 1)
