@@ -69,11 +69,13 @@ def evaluate(set_dir: Path, work: Path) -> dict:
 
 
 def render_seconds(size: str, frames: int = 5) -> tuple[float, float]:
-    """Mean (wall, CPU) seconds to render one frame (scene already built), water and JPEG
-    encoding included; CPU time is what the machine's load does not inflate."""
+    """Mean (wall, CPU) seconds to render one frame (scene and its relief tiles already built:
+    frame 0 builds them, untimed), water and JPEG encoding included; CPU time is what the
+    machine's load does not inflate. Target: <= 1 s CPU at 1024x768."""
     the_set = _Set(validate_spec({"preset": "aerial_clean", "size": size, "turbidity": "T2"}))
+    the_set.image(0)
     start, cpu = time.perf_counter(), time.process_time()
-    for index in range(frames):
+    for index in range(1, frames + 1):
         _encode(the_set.image(index), the_set.params, the_set.K)
     return (time.perf_counter() - start) / frames, (time.process_time() - cpu) / frames
 
@@ -119,7 +121,8 @@ def main(argv=None) -> int:
     work = args.work or Path(tempfile.mkdtemp(prefix="synthetic-bench-"))
     pycolmap.logging.minloglevel = 2   # warnings and errors only: the table is the output
     wall, cpu = render_seconds(args.size)
-    print(f"render: {wall:.2f} s wall, {cpu:.2f} s CPU per {args.size} image (scene built once);"
+    print(f"render: {wall:.2f} s wall, {cpu:.2f} s CPU per {args.size} image (scene built once;"
+          " target <= 1 s CPU at 1024x768);"
           f" load average {os.getloadavg()[0]:.2f}", flush=True)
     header = (f"{'set / water':<28} {'feat/img':>9} {'reg':>8} {'share':>8} {'RMSE mm':>9}"
               f" {'%extent':>8} {'SfM s':>7}")
