@@ -40,12 +40,20 @@ def to_srgb(linear: np.ndarray) -> np.ndarray:
 
 
 def pixel_rays(K_cv: np.ndarray, size) -> np.ndarray:
-    """Camera-frame rays (H, W, 3) with z = 1, one through each pixel centre."""
+    """Camera-frame rays (H, W, 3) float32 with z = 1, one through each pixel centre. Read-only
+    and made once per camera: every frame of a set shares it."""
+    return _pixel_rays(tuple(np.asarray(K_cv, np.float64).ravel()), tuple(size))
+
+
+@functools.lru_cache(maxsize=4)
+def _pixel_rays(K_cv: tuple, size: tuple) -> np.ndarray:
     width, height = size
     xs, ys = np.meshgrid(np.arange(width, dtype=np.float32), np.arange(height, dtype=np.float32))
-    Kinv = np.linalg.inv(K_cv).astype(np.float32)
-    return np.stack([Kinv[0, 0] * xs + Kinv[0, 1] * ys + Kinv[0, 2],
+    Kinv = np.linalg.inv(np.reshape(K_cv, (3, 3))).astype(np.float32)
+    rays = np.stack([Kinv[0, 0] * xs + Kinv[0, 1] * ys + Kinv[0, 2],
                      Kinv[1, 1] * ys + Kinv[1, 2], np.ones_like(xs)], axis=-1)
+    rays.flags.writeable = False
+    return rays
 
 
 @functools.lru_cache(maxsize=4)
