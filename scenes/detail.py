@@ -180,5 +180,6 @@ def surface_relief(points, normals, footprint, seed: int) -> np.ndarray:
                 continue
             scale = cv2.LUT(index, atlas.scales)
             map_x = cv2.LUT(index, atlas.offsets) + u * scale
-            total += weight * cv2.remap(atlas.image, map_x, 1 + v * scale, cv2.INTER_LINEAR)
+            sample = cv2.remap(atlas.image, map_x, 1 + v * scale, cv2.INTER_LINEAR)
+            cv2.accumulateProduct(weight, sample, total)        # total += weight sample
     return total
