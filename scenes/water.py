@@ -102,7 +102,8 @@ def _depths(view) -> np.ndarray:
 
 
 def _ranges(depth: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """Range (H, W) along each ray of length `lengths` (z = 1) to depth `depth`; inf where 0."""
+    """Range (H, W) to depth `depth` along rays with z = 1 and lengths `lengths`: depth times
+    length; inf where depth is 0 (no surface)."""
     return np.where(depth > 0, depth * lengths, np.float32(np.inf))
 
 
