@@ -1,7 +1,7 @@
 # The demo: on two small synthetic underwater sets of one room (its mosaic floor cleaned, in light
 # turbidity; the same floor under sand, in murkier water), does colour enhancement, resolution or
 # channel change how well SfM works? The reference study's four methods (OR, ACE, HIST, PCA) × 2
-# pyramid levels × 2 channels × 2 sets, PCA only as its own band: 28 runs, about a minute on
+# pyramid levels × 2 channels × 2 sets, PCA only as its own band: 28 runs, about three minutes on
 # 2 cores. Built-in data, nothing to download.
 name: demo
 output: ../runs/demo
