@@ -5,7 +5,10 @@ one synthetic set per turbidity level, prints side by side:
 
 - SIFT keypoints per megapixel and per frame: pycolmap 4.2.1 `extract_features` with default
   `FeatureExtractionOptions` on the CPU — the options a study run uses when its `sfm:` section
-  sets none (runners/steps/sfm.py; a run uses one thread, which gives the same keypoints);
+  sets none (runners/steps/sfm.py; a run uses one thread, which gives the same keypoints); and
+  per megapixel in the bottom third of the frame, which for the real pool frames is the near
+  floor (see the noise below: the far tile grid, a few pixels per tile, is where most of their
+  keypoints are);
 - the fraction of putative matches between neighbouring frames that survive geometric
   verification: `match_sequential` with overlap 1 (frame i with frame i+1 only), default
   matching and verification options, inlier matches / raw matches per pair;
@@ -20,8 +23,13 @@ one synthetic set per turbidity level, prints side by side:
 - the green/red and blue/red ratios of the channel means: red is absorbed first, so these grow
   with the water path (the only attenuation ratio measurable without depth);
 - noise in flat regions: Donoho's median absolute deviation of the finest diagonal wavelet band
-  (skimage.restoration.estimate_sigma) on the luminance in 0-255 units; the median is set by the
-  flat parts of the frame, where texture adds little to that band.
+  (skimage.restoration.estimate_sigma) on the luminance in 0-255 units, over the whole frame and
+  over its bottom third. The median is set by whatever covers most of the frame: where that is
+  texture at the pixel scale, the band measures the texture, not the sensor. In the real pool
+  frames the far floor's tile grid is a few pixels per tile, and the thirds give about 2.2, 2.7
+  and 1.0 (top, middle, bottom), so their whole-frame value is mostly tiles; the bottom third
+  (near floor, tiles 20+ px across, flat inside) is the closer bound on their noise. A nadir
+  synthetic view has no such gradient, and its thirds agree;
 
 Each value is the mean over frames (over pairs for verification); the real columns add the
 minimum and maximum, and a synthetic value inside the real range is marked with '*'.
@@ -118,6 +126,7 @@ def frame_statistics(column: Column, rgb: np.ndarray, ranges: np.ndarray | None)
     column.add("G/R mean ratio", means[1] / max(means[0], 1e-3))
     column.add("B/R mean ratio", means[2] / max(means[0], 1e-3))
     column.add("noise sigma (0-255)", estimate_sigma(grey * 255.0))
+    column.add("noise sigma, bottom third", estimate_sigma(grey[-(grey.shape[0] // 3):] * 255.0))
 
 
 def sift_and_verification(column: Column, image_dir: Path, work: Path, size) -> None:
@@ -141,6 +150,9 @@ def sift_and_verification(column: Column, image_dir: Path, work: Path, size) -> 
             keypoints = db.num_keypoints_for_image(image.image_id)
             column.add("SIFT keypoints / frame", keypoints)
             column.add("SIFT keypoints / MP", keypoints / megapixels)
+            rows = db.read_keypoints(image.image_id)[:, 1]
+            column.add("SIFT / MP, bottom third",
+                       np.count_nonzero(rows >= size[1] * 2 / 3) / (megapixels / 3))
         pairs, raw = db.read_num_matches()
         inliers = dict(zip(*db.read_two_view_geometry_num_inliers()))
     for pair, count in zip(pairs, raw):
