@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections import Counter
+from contextlib import contextmanager
 
 import click
 
@@ -16,6 +18,31 @@ class Interrupted(DoeError):
     """Ctrl-C during `doe run`: exit code 130, as a shell reports a SIGINT."""
 
     exit_code = 130
+
+
+class Terminated(Interrupted):
+    """SIGTERM during `doe run` (a batch scheduler's time limit, `kill`): exit code 143."""
+
+    exit_code = 143
+
+
+@contextmanager
+def _sigterm_stops_like_ctrl_c():
+    """While the study runs, SIGTERM raises KeyboardInterrupt in the main thread, so the runner
+    stops the runs in flight and the process exits on its own, as after Ctrl-C. Without this
+    the default action kills only this process: its run processes then outlive it and go on
+    to write results nobody reads. Yields a list that holds the signal once one came."""
+    received = []
+
+    def on_sigterm(signum, frame):
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    try:
+        yield received
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 @click.command()
@@ -40,14 +67,17 @@ def run(study, jobs, backend, timeout, retry_failed, only, min_free_gb):
 
     loaded = load_study(study)
     on_terminal = sys.stdout.isatty() and sys.stderr.isatty()
-    try:
-        with study_progress(loaded, enabled=on_terminal) as progress:
-            summary = run_study(loaded, jobs=jobs or default_jobs(), backend=backend,
-                                timeout=timeout, retry_failed=retry_failed, only=only,
-                                progress=progress, min_free_gb=min_free_gb)
-    except KeyboardInterrupt:
-        raise Interrupted(f"interrupted: the runs in flight were stopped and left no result; "
-                          f"finished runs are kept. Resume with: doe run {study}") from None
+    with _sigterm_stops_like_ctrl_c() as terminated:
+        try:
+            with study_progress(loaded, enabled=on_terminal) as progress:
+                summary = run_study(loaded, jobs=jobs or default_jobs(), backend=backend,
+                                    timeout=timeout, retry_failed=retry_failed, only=only,
+                                    progress=progress, min_free_gb=min_free_gb)
+        except KeyboardInterrupt:
+            stopped = Terminated if terminated else Interrupted
+            raise stopped(f"{'terminated' if terminated else 'interrupted'}: the runs in flight "
+                          f"were stopped and left no result; finished runs are kept. Resume "
+                          f"with: doe run {study}") from None
     counts = ", ".join(f"{n} {s}" for s, n in sorted(summary.statuses.items())) or "nothing to do"
     click.echo(f"{summary.total} runs: {summary.skipped} already done, {summary.executed} run "
                f"now ({counts}). Results in {loaded.output / 'results'}")

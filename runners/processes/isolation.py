@@ -22,7 +22,8 @@ from pathlib import Path
 from ..steps.execute import failed_row
 from ..steps.payload import RunPayload
 
-PRELOAD = ["runners.processes.single_thread", "runners.processes.forkserver_main",
+PRELOAD = ["runners.processes.single_thread", "runners.processes.ignore_ctrl_c",
+           "runners.processes.forkserver_main",
            "runners.steps.execute", "runners.steps.sfm", "runners.steps.dataset", "enhancement",
            "cv2"]
 _CONTEXT = None

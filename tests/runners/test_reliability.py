@@ -111,7 +111,15 @@ def _session_gone(pgid: int, wait_s: float = 15) -> bool:
     return False
 
 
-def test_ctrl_c_stops_the_runs_in_flight_and_a_resume_runs_each_run_once(tiny_study):
+# Ctrl-C signals the whole foreground process group; a scheduler's time limit or `kill`
+# sends SIGTERM to `doe run` alone, which must then stop its run processes itself.
+STOPS = {"ctrl-c": (os.killpg, signal.SIGINT, 130, "interrupted"),
+         "sigterm": (os.kill, signal.SIGTERM, 143, "terminated")}
+
+
+@pytest.mark.parametrize("stop", list(STOPS))
+def test_a_stop_ends_the_runs_in_flight_and_a_resume_runs_each_run_once(tiny_study, stop):
+    send, signum, exit_code, word = STOPS[stop]
     study = load_study(tiny_study)
     command, env = _doe("run", str(tiny_study), "--jobs", "2")
     process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.PIPE,
@@ -119,11 +127,11 @@ def test_ctrl_c_stops_the_runs_in_flight_and_a_resume_runs_each_run_once(tiny_st
     deadline = time.time() + 120
     while time.time() < deadline and not list(results_dir(study.output).glob("*.parquet")):
         time.sleep(0.05)
-    os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C does: the whole foreground group
+    send(process.pid, signum)
     _, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err
+    assert process.returncode == exit_code, err
     assert "Traceback" not in err
-    assert err.startswith("Error: interrupted: the runs in flight were stopped")
+    assert err.startswith(f"Error: {word}: the runs in flight were stopped")
     assert err.endswith(f"Resume with: doe run {tiny_study}\n")
     assert _session_gone(process.pid), "a run process outlived the interrupted study"
     files = list(results_dir(study.output).iterdir())

@@ -73,17 +73,18 @@ def test_forced_crash_and_timeout_are_recorded_while_the_others_finish(tiny_stud
         if run.run_id == crash:
             data = replace(data, fail_for_test=True)
         if run.run_id == hang:
-            data = replace(data, sleep_for_test=60)
+            data = replace(data, sleep_for_test=120)
         return data
 
     monkeypatch.setattr(study_runner, "payload", rigged)
-    summary = run_study(load_study(tiny_study), jobs=2, timeout=8)
+    # the limit must pass every normal run even on a loaded 2-core machine (8 s did not)
+    summary = run_study(load_study(tiny_study), jobs=2, timeout=30)
     assert summary.statuses == {"ok": 2, "failed": 1, "timeout": 1}
     table = _table(tiny_study).set_index("run_id")
     assert table.loc[crash, "status"] == "failed"
     assert "crashed (killed by signal 6)" in table.loc[crash, "error"]
     assert table.loc[hang, "status"] == "timeout"
-    assert table.loc[hang, "error"] == "timed out after 8 s"
+    assert table.loc[hang, "error"] == "timed out after 30 s"
     assert table.loc[crash, "pct_oriented"] == 0 and math.isnan(table.loc[crash, "reproj_error_px"])
     # --retry-failed runs exactly the two that did not finish, now unrigged
     monkeypatch.setattr(study_runner, "payload", original)
