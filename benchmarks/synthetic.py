@@ -1,5 +1,9 @@
 """Can SfM use the synthetic sets? Real pycolmap SfM (default options) on generated sets.
 
+SfM runs as a study run does (runners.steps.sfm.run_sfm): one thread per stage and seeded, so
+that a level's registered count is the same every time; with pycolmap's default threads the
+same set registered 0 and 2 of 20 images in two runs.
+
 Prints, for a clear-water aerial set of 20 images at 1024x768, the registered fraction (target
 >= 95 %) and the camera-centre RMSE after a similarity alignment to the ground truth (target
 <= 1 % of the scene extent); then, for the same layout from clear water to T4, features per image
@@ -23,22 +27,23 @@ import numpy as np
 import pycolmap
 
 from runners.steps.alignment import umeyama
+from runners.steps.sfm import CameraPrior
+from runners.steps.sfm import run_sfm as study_sfm
 from scenes import TURBIDITY, generate_set, validate_spec
 from scenes.generate import _encode, _Set
 
 
-def run_sfm(image_dir: Path, work: Path):
-    """Extract, match exhaustively, map; the largest model (or None) and keypoints per image."""
+def run_sfm(image_dir: Path, work: Path, seed: int):
+    """Extract, match exhaustively, map, as a study run with one thread and `seed`; the largest
+    model (or None) and keypoints per image. The camera: SIMPLE_RADIAL from the EXIF focal."""
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
-    database = work / "database.db"
-    pycolmap.extract_features(database, image_dir, camera_mode=pycolmap.CameraMode.SINGLE)
-    pycolmap.match_exhaustive(database)
-    models = pycolmap.incremental_mapping(database, image_dir, work)
-    with pycolmap.Database.open(database) as db:
+    names = sorted(path.name for path in image_dir.iterdir())
+    outcome = study_sfm(image_dir, work, image_names=names, seed=seed, sfm={},
+                        camera=CameraPrior(model="SIMPLE_RADIAL", params=None))
+    with pycolmap.Database.open(outcome.database) as db:
         keypoints = [db.num_keypoints_for_image(image.image_id) for image in db.read_all_images()]
-    best = max(models.values(), key=lambda m: m.num_reg_images()) if models else None
-    return best, float(np.mean(keypoints))
+    return outcome.largest(), float(np.mean(keypoints))
 
 
 def centre_rmse(model, truth_dir: Path) -> float:
@@ -53,10 +58,10 @@ def centre_rmse(model, truth_dir: Path) -> float:
     return float(np.sqrt((residual ** 2).sum(1).mean()))
 
 
-def evaluate(set_dir: Path, work: Path) -> dict:
+def evaluate(set_dir: Path, work: Path, seed: int) -> dict:
     scene = json.loads((set_dir / "scene.json").read_text())
     start = time.perf_counter()
-    model, features = run_sfm(set_dir / "images", work)
+    model, features = run_sfm(set_dir / "images", work, seed)
     images = len(scene["images"])
     row = {"features": features, "registered": 0, "images": images,
            "rmse": float("nan"), "extent": scene["extent"]["diagonal_m"],
@@ -99,7 +104,7 @@ def sweep(work: Path, preset: str, images: int, size: str, seed: int, levels) ->
     for level in levels:
         set_dir = generate_set(work / f"{preset}_{images}_{size}_{level}_{seed}", preset=preset,
                                images=images, size=size, turbidity=level, seed=seed)
-        rows.append((level, evaluate(set_dir, work / "sfm" / set_dir.name)))
+        rows.append((level, evaluate(set_dir, work / "sfm" / set_dir.name, seed)))
         print(_line(f"  {level} ({TURBIDITY[level]['jerlov']})", rows[-1][1]), flush=True)
     return rows
 

@@ -122,8 +122,11 @@ def test_a_stop_ends_the_runs_in_flight_and_a_resume_runs_each_run_once(tiny_stu
     send, signum, exit_code, word = STOPS[stop]
     study = load_study(tiny_study)
     command, env = _doe("run", str(tiny_study), "--jobs", "2")
+    # SIGINT as a terminal gives it: a suite started in the background (`nohup … &`) would
+    # otherwise pass on an ignored SIGINT, and Python then never raises KeyboardInterrupt
     process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, env=env)
+                               stderr=subprocess.PIPE, text=True, env=env,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and not list(results_dir(study.output).glob("*.parquet")):
         time.sleep(0.05)
