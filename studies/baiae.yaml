@@ -1,6 +1,7 @@
 # The reference design: which of OR, HIST, ACE and PCA, at which pyramid level and colour channel,
 # lets SfM orient the most cameras on seven underwater image sets of a submerged villa
-# (after the Baiae study). Synthetic stand-ins for the seven sets; 273 runs, a long study.
+# (after the Baiae study). Synthetic stand-ins for the seven sets; 273 runs, about 45 minutes on
+# 2 cores.
 name: baiae
 output: ../runs/baiae
 seed: 1
