@@ -27,7 +27,7 @@ import numpy as np
 import pycolmap
 
 from runners.steps.alignment import umeyama
-from runners.steps.sfm import CameraPrior
+from runners.steps.sfm import CameraPrior, database_counts
 from runners.steps.sfm import run_sfm as study_sfm
 from scenes import TURBIDITY, generate_set, validate_spec
 from scenes.generate import _encode, _Set
@@ -41,9 +41,8 @@ def run_sfm(image_dir: Path, work: Path, seed: int):
     names = sorted(path.name for path in image_dir.iterdir())
     outcome = study_sfm(image_dir, work, image_names=names, seed=seed, sfm={},
                         camera=CameraPrior(model="SIMPLE_RADIAL", params=None))
-    with pycolmap.Database.open(outcome.database) as db:
-        keypoints = [db.num_keypoints_for_image(image.image_id) for image in db.read_all_images()]
-    return outcome.largest(), float(np.mean(keypoints))
+    counts = database_counts(outcome.database)
+    return outcome.largest(), counts["total_keypoints"] / counts["num_images_db"]
 
 
 def centre_rmse(model, truth_dir: Path) -> float:

@@ -18,12 +18,14 @@ class Interrupted(DoeError):
     """Ctrl-C during `doe run`: exit code 130, as a shell reports a SIGINT."""
 
     exit_code = 130
+    word = "interrupted"
 
 
 class Terminated(Interrupted):
     """SIGTERM during `doe run` (a batch scheduler's time limit, `kill`): exit code 143."""
 
     exit_code = 143
+    word = "terminated"
 
 
 @contextmanager
@@ -75,9 +77,8 @@ def run(study, jobs, backend, timeout, retry_failed, only, min_free_gb):
                                     progress=progress, min_free_gb=min_free_gb)
         except KeyboardInterrupt:
             stopped = Terminated if terminated else Interrupted
-            raise stopped(f"{'terminated' if terminated else 'interrupted'}: the runs in flight "
-                          f"were stopped and left no result; finished runs are kept. Resume "
-                          f"with: doe run {study}") from None
+            raise stopped(f"{stopped.word}: the runs in flight were stopped and left no result; "
+                          f"finished runs are kept. Resume with: doe run {study}") from None
     counts = ", ".join(f"{n} {s}" for s, n in sorted(summary.statuses.items())) or "nothing to do"
     click.echo(f"{summary.total} runs: {summary.skipped} already done, {summary.executed} run "
                f"now ({counts}). Results in {loaded.output / 'results'}")
