@@ -19,7 +19,7 @@ from .presets import PRESETS, TURBIDITY, validate_spec
 from .scene import build_scene
 
 # Bump whenever the bytes written for the same parameters change; it is part of every run id.
-GENERATOR_VERSION = "4"
+GENERATOR_VERSION = "5"
 
 
 def _scene_for(params: dict):

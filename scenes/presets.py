@@ -94,7 +94,8 @@ DEFAULTS = {
     "caustics": 0.3,             # strength of caustics in clear water
     "strobe": 0.0,               # 0 = ambient light only; >0 adds a camera-mounted strobe
     "white_balance": "none",     # "none" (as shot, blue-green) or "corrected" (custom WB)
-    "noise": 0.008,              # sensor noise std at mid-grey, linear units
+    "noise": 0.0137,             # sensor noise std at mid-grey, linear units, for a frame 1280 px
+                                 # wide (scaled with the width; fitted: scenes.water)
     "jpeg_quality": 90,
 }
 

@@ -301,6 +301,23 @@ def _vignette(height: int, width: int) -> np.ndarray:
     return factor
 
 
+# The frame width at which `noise` is the per-pixel noise. A narrower frame of the same field of
+# view is the same sensor read out binned (or downscaled in camera): each of its pixels averages
+# (NOISE_REFERENCE_WIDTH / W)^2 photosites, so its noise std falls in proportion to W. The
+# default `noise` (scenes.presets) is fitted at this width to the real 1280x720 frames of a pool
+# in mild turbidity: over the near floor (the bottom third, where tiles are 20 px or more across
+# and flat inside) they measure 1.00-1.04 levels of 255 (skimage estimate_sigma, luminance), and
+# T1 at 0.0137 measures 1.01 there after JPEG q90 (0.0130 -> 0.89, 0.0140 -> 1.07: JPEG's
+# quantisation makes the figure grow faster than the noise). The whole real frame reads 1.8:
+# the far floor's tile grid at the pixel scale, which no noise setting should imitate.
+NOISE_REFERENCE_WIDTH = 1280
+
+
+def noise_at_width(noise: float, width: int) -> float:
+    """The per-pixel sensor noise std of a frame `width` pixels wide (see NOISE_REFERENCE_WIDTH)."""
+    return noise * width / NOISE_REFERENCE_WIDTH
+
+
 def _sensor_noise(image, scale: float, rng) -> np.ndarray:
     """Shot and read noise, std scale sqrt(max(I, 0) / 0.18 + 0.05): same shape and dtype as
     image (computed in place, to spare full-frame temporaries)."""
@@ -326,7 +343,8 @@ def expose(image, params, rng, gains=None) -> tuple[np.ndarray, np.ndarray]:
     # 3.6: the gain of a well-lit scene; capped, as the camera's own noise reduction would
     iso = float(min(np.sqrt(max(gain / 3.6, 1.0)), 2.0))   # a float: keeps the image float32
     image *= gain
-    image += _sensor_noise(image, params["noise"] * iso, rng)
+    noise = noise_at_width(params["noise"], image.shape[1])
+    image += _sensor_noise(image, noise * iso, rng)
     image = _noise_reduction(image, iso)
     if gains is None:
         gains = np.ones(3, np.float32)
