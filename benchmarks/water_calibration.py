@@ -88,6 +88,11 @@ def local_contrast(grey: np.ndarray) -> np.ndarray:
     return blocks.std(axis=(2, 3)) / np.maximum(blocks.mean(axis=(2, 3)), 1e-3)
 
 
+def bottom_third_start(height: int) -> int:
+    """The first pixel row of a frame's bottom third, for the noise and the SIFT rows alike."""
+    return height - height // 3
+
+
 def top_bottom_contrast(grey: np.ndarray) -> float:
     """Mean local contrast of the top third of the frame over that of the bottom third: the range
     proxy for a camera looking forward over a floor (the top is farther); about 1 looking down."""
@@ -126,7 +131,8 @@ def frame_statistics(column: Column, rgb: np.ndarray, ranges: np.ndarray | None)
     column.add("G/R mean ratio", means[1] / max(means[0], 1e-3))
     column.add("B/R mean ratio", means[2] / max(means[0], 1e-3))
     column.add("noise sigma (0-255)", estimate_sigma(grey * 255.0))
-    column.add("noise sigma, bottom third", estimate_sigma(grey[-(grey.shape[0] // 3):] * 255.0))
+    column.add("noise sigma, bottom third",
+               estimate_sigma(grey[bottom_third_start(grey.shape[0]):] * 255.0))
 
 
 def sift_and_verification(column: Column, image_dir: Path, work: Path, size) -> None:
@@ -145,6 +151,8 @@ def sift_and_verification(column: Column, image_dir: Path, work: Path, size) -> 
     pycolmap.match_sequential(database, matching_options=matching, pairing_options=pairing,
                               device=pycolmap.Device.cpu)
     megapixels = size[0] * size[1] / 1e6
+    bottom = bottom_third_start(size[1])
+    bottom_megapixels = size[0] * (size[1] - bottom) / 1e6
     with pycolmap.Database.open(database) as db:
         for image in db.read_all_images():
             keypoints = db.num_keypoints_for_image(image.image_id)
@@ -152,7 +160,7 @@ def sift_and_verification(column: Column, image_dir: Path, work: Path, size) -> 
             column.add("SIFT keypoints / MP", keypoints / megapixels)
             rows = db.read_keypoints(image.image_id)[:, 1]
             column.add("SIFT / MP, bottom third",
-                       np.count_nonzero(rows >= size[1] * 2 / 3) / (megapixels / 3))
+                       np.count_nonzero(rows >= bottom) / bottom_megapixels)
         pairs, raw = db.read_num_matches()
         inliers = dict(zip(*db.read_two_view_geometry_num_inliers()))
     for pair, count in zip(pairs, raw):

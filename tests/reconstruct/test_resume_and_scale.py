@@ -101,9 +101,10 @@ def test_scale_bar_makes_camera_distances_metric(built, out_dir, set_dir):
     ratio = accuracy.alignment(scaled, set_dir / "ground_truth")[0]
     # A flat floor seen from above lets SfM trade focal length against depth: the solved focal
     # was 2.6 % long on generator 5, the model is then no exact similarity of the scene, and the
-    # scale that fits its cameras differs from the bar's by up to that much. Within 1 % beyond it.
-    focal_error = abs(_focal(pycolmap.Reconstruction(metric / "sparse")) /
-                      _focal(pycolmap.Reconstruction(set_dir / "ground_truth")) - 1)
+    # scale that fits its cameras differs from the bar's by up to that much. Within 1 % beyond it;
+    # the allowance comes from the model itself, so it is capped at what that trade explains.
+    focal_error = abs(_focal(scaled) / _focal(load_model(set_dir / "ground_truth")) - 1)
+    assert focal_error < 0.05, focal_error
     assert ratio == pytest.approx(1.0, abs=0.01 + focal_error), focal_error   # metric
     assert json.loads((metric / "scale.json").read_text())["factor"] > 0
     assert len(truth) == 8
