@@ -147,13 +147,19 @@ def interactions(rows: pd.DataFrame, factors: list[str], response: str, levels: 
     return fig
 
 
-def _bar_set(ax, x, heights, errors, width, j: int, name: str):
+HATCHED_BARS = 24  # above this many bars a chart's sets differ by grey level only
+
+
+def _bar_set(ax, x, heights, errors, width, j: int, name: str, hatched: bool = True):
     """One set's bars as a single collection: a report has hundreds of bars, and one artist per
-    bar (ax.bar) makes drawing them the slowest part of the whole report."""
+    bar (ax.bar) makes drawing them the slowest part of the whole report. Hatching is for
+    charts of few bars: in one of hundreds a bar is too narrow to show a pattern, and filling
+    them doubled the chart's drawing time."""
     keep = np.isfinite(heights)
     left, h = x[keep] - width / 2, heights[keep]
     verts = [[(a, 0), (a, b), (a + width, b), (a + width, 0)] for a, b in zip(left, h)]
-    face, hatch = style.BAR_GREYS[j % len(style.BAR_GREYS)], style.HATCHES[j % len(style.HATCHES)]
+    face = style.BAR_GREYS[j % len(style.BAR_GREYS)]
+    hatch = style.HATCHES[j % len(style.HATCHES)] if hatched else ""
     ax.add_collection(PolyCollection(verts, facecolors=face, edgecolors="0", linewidths=0.5,
                                      hatch=hatch or None))
     ax.errorbar(x[keep], h, yerr=np.nan_to_num(errors[keep]), fmt="none", ecolor="0",
@@ -177,7 +183,9 @@ def grouped_bars(summary: pd.DataFrame, response: str, set_names: list[str]):
         part = summary[summary["set"] == name].set_index("configuration").reindex(configs)
         offset = (j - (len(set_names) - 1) / 2) * width
         handles.append(_bar_set(ax, x + offset, part["mean"].to_numpy(float),
-                                part["std"].to_numpy(float), width, j, name))
+                                part["std"].to_numpy(float), width, j, name,
+                                len(configs) * len(set_names) <= HATCHED_BARS
+                                or len(set_names) > len(style.BAR_GREYS)))
     crowded = len(configs) > 24
     ax.set_xticks(x, configs, rotation=90 if crowded else 40, ha="center" if crowded else "right",
                   fontsize=5 if len(configs) > 48 else 6.5)

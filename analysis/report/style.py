@@ -11,6 +11,8 @@ import io
 import itertools
 
 import matplotlib
+import numpy as np
+from PIL import Image
 
 matplotlib.use("Agg")  # the report is written headless (CI, batch nodes); never open a window
 
@@ -55,15 +57,61 @@ def styled(draw):
     return wrapper
 
 
+SPARE = 0.35  # inches of canvas added left, right and below for labels (`to_png` cuts it off)
+
+
 def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kwargs):
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, **kwargs)
+    """A figure whose axes are laid out as in a `width` × `height` one, on a canvas `SPARE`
+    inches wider on both sides and taller below, so that tick labels and legends past the
+    axes stay on the canvas: `to_png` then needs one draw, not two."""
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width + 2 * SPARE, height + SPARE),
+                             squeeze=False, **kwargs)
+    params = plt.rcParams
+    grown_w, grown_h = width + 2 * SPARE, height + SPARE
+    fig.subplots_adjust(left=(params["figure.subplot.left"] * width + SPARE) / grown_w,
+                        right=(params["figure.subplot.right"] * width + SPARE) / grown_w,
+                        bottom=(params["figure.subplot.bottom"] * height + SPARE) / grown_h,
+                        top=(params["figure.subplot.top"] * height + SPARE) / grown_h)
     return fig, axes
 
 
+PAD_INCHES = 0.08  # white border kept around a figure's content
+
+
+def _ink_box(pixels: np.ndarray) -> tuple[int, int, int, int] | None:
+    """The pixel box (left, top, right, bottom) of everything drawn on the white canvas, plus
+    the pad; None when the ink touches the canvas' edge (something may lie past it).
+
+    Read from the pixels: asking matplotlib for the tight box lays every text out again."""
+    ink = (pixels[..., :3] < 250).any(axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    if not len(rows):
+        return None
+    height, width = ink.shape
+    if rows[0] == 0 or cols[0] == 0 or rows[-1] == height - 1 or cols[-1] == width - 1:
+        return None
+    pad = int(round(PAD_INCHES * DPI))
+    return (max(0, cols[0] - pad), max(0, rows[0] - pad), min(width, cols[-1] + 1 + pad),
+            min(height, rows[-1] + 1 + pad))
+
+
 def to_png(fig) -> bytes:
-    """The figure as PNG bytes; the figure is closed (reports make many, memory adds up)."""
+    """The figure as PNG bytes, cut to its content; the figure is closed (reports make many,
+    memory adds up).
+
+    `savefig(bbox_inches="tight")` draws every figure twice (once to measure, once to render),
+    which was a third of the report's time. Drawn once on the canvas, the content's box is
+    known from that draw, and the rendered pixels are cut to it here; only a figure whose
+    content spills past its canvas takes matplotlib's two-draw path."""
     buffer = io.BytesIO()
     with plt.rc_context(RC):
-        fig.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight", pad_inches=0.08)
+        fig.set_dpi(DPI)
+        fig.canvas.draw()
+        pixels = np.asarray(fig.canvas.buffer_rgba())
+        box = _ink_box(pixels)
+        if box is None:
+            fig.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight", pad_inches=PAD_INCHES)
+        else:
+            Image.fromarray(pixels[box[1]:box[3], box[0]:box[2], :3]).save(buffer, format="png")
     plt.close(fig)
     return buffer.getvalue()
