@@ -15,6 +15,7 @@ class Paragraph:
     block: ClassVar[str] = "paragraph"
     text: str
     kind: str = "text"  # text | note (a plain-word caveat) | lead (a summary line)
+    link: str = ""      # anchor of the section this line sums up ("details" link to it)
 
 
 @dataclass
@@ -25,6 +26,7 @@ class Table:
     caption: str = ""
     marked: list[bool] | None = None  # rows to emphasise (significant terms, the best choice)
     numeric: list[bool] | None = None  # right-align these columns
+    link: str = ""  # anchor of the section the table sums up
 
     def __post_init__(self):
         self.marked = self.marked or [False] * len(self.rows)
@@ -53,7 +55,18 @@ class Section:
 
 @dataclass
 class Document:
+    """`summary` comes first (HTML top, PDF pages 1-2), then `sections` (the body), then the
+    `appendix` (HTML: collapsed; PDF: the last pages)."""
+
     title: str
     subtitle: str
     banner: str | None  # shown on top when the study is not finished
     sections: list[Section]
+    summary: Section | None = None
+    appendix: list[Section] = field(default_factory=list)
+
+    def parts(self) -> list[tuple[str, list[Section]]]:
+        """("summary" | "body" | "appendix", its sections), the empty parts left out."""
+        parts = [("summary", [self.summary] if self.summary else []), ("body", self.sections),
+                 ("appendix", self.appendix)]
+        return [(name, sections) for name, sections in parts if sections]
