@@ -59,8 +59,10 @@ def analysed_factors(spec, report: ReportInput) -> list[str]:
     return [f for f in (spec.factors or report.factors) if f not in (spec.random or [])]
 
 
-def fit_response(report: ReportInput, done: pd.DataFrame, number_: int, spec, response: str):
-    """The job for one response of one analysis: its fit and its report subsection.
+def fit_response(report: ReportInput, done: pd.DataFrame, number_: int, spec, response: str,
+                 detail: str = "full"):
+    """The job for one response of one analysis: its fit and its report subsection, with the
+    figures `detail` asks for (analysis.report.response.DETAILS).
 
     Returns (AnalysisResult, Section or None), or (error text, None) when the analysis as a
     whole cannot run (e.g. no factor has two levels in the selected rows)."""
@@ -80,9 +82,10 @@ def fit_response(report: ReportInput, done: pd.DataFrame, number_: int, spec, re
     analysed = result.results[response]
     if analysed.kind != "anovan" or analysed.constant:
         anchor = f"analysis-{number_}-{slug(response)}"
-        return result, model_section(anchor, analysed, spec.alpha)
+        return result, model_section(anchor, analysed, spec.alpha, detail=detail)
     rows = apply_failures(select_rows(done, spec.where, spec.exclude), [response], spec.failed)
-    return result, response_section(f"analysis-{number_}", analysed, rows, spec, report)
+    return result, response_section(f"analysis-{number_}", analysed, rows, spec, report,
+                                    detail=detail)
 
 
 def _default_responses(spec, done: pd.DataFrame) -> list[str]:

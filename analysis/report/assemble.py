@@ -1,8 +1,10 @@
 """From a ReportInput to everything the writers need: the Document, its tables and best.json.
 
 The expensive pieces (each response of each analysis, the best-configuration search, the
-accuracy section) are independent jobs run on every core (see jobs.py); the cheap ones and the
-stitching happen here.
+accuracy section) are independent jobs run on every core (see jobs.py), and taken from the
+cache where an earlier report computed them from the same inputs (cache.py); the cheap ones
+and the stitching happen here. The summary is read from the finished pieces; analyses of one
+image set each go to the appendix.
 """
 
 from __future__ import annotations
@@ -14,15 +16,19 @@ import pandas as pd
 from doe.core.best import Best
 
 from .accuracy import accuracy_section
-from .analyses import analysis_section, fit_response, responses_of
+from analysis.study import select_rows
+
+from .analyses import analysed_factors, analysis_section, fit_response, responses_of
 from .best import best_section, choose
+from .cache import frame_digest, job_key
 from .design import design_choice_section
 from .document import Document
 from .final_model import final_model_section
 from .inputs import ReportInput
-from .jobs import run_all
+from .jobs import run_cached
 from .overview import design_section
 from .status import finished_rows, progress, status_section
+from .summary import AnalysisOutcome, anchors_of, key_analysis, summary_section
 from .surface import surface_choice, surface_section
 
 
@@ -31,31 +37,73 @@ class Assembled:
     document: Document
     tables: dict[str, pd.DataFrame]  # file stem → table, written as tables/<stem>.csv
     best: Best                      # written as best.json
+    reused: int = 0                 # cacheable jobs (fits, the best search) taken from the cache
+    computed: int = 0               # cacheable jobs run
 
 
-def _calls(report: ReportInput, done: pd.DataFrame, specs) -> tuple[list, list]:
-    """The jobs (slowest first, so the cores stay busy) and the (analysis, response) keys."""
+def _context(report: ReportInput) -> dict:
+    """What every cached job reads of the study besides its own definition and rows."""
+    return {"factors": report.factors, "roles": report.roles,
+            "selection": report.selection.model_dump(mode="json"),
+            "selection_set": sorted(report.selection.model_fields_set)}
+
+
+def _calls(report: ReportInput, done: pd.DataFrame, specs) -> tuple[list, list, list]:
+    """The jobs (slowest first, so the cores stay busy), their cache keys, and the
+    (analysis, response) pairs of the fits."""
     keys = [(i, r) for i, spec in enumerate(specs) for r in responses_of(spec, done)[0]]
+    context = _context(report)
+    key = key_analysis(report, specs)
     calls = [(choose, (report, done))]
-    calls += [(fit_response, (report, done, i + 1, specs[i], r)) for i, r in keys]
+    cache_keys = [job_key("choose", context, [s.model_dump(mode="json") for s in specs],
+                          frame_digest(done))]
+    rows = {}
+    for i, response in keys:
+        spec = specs[i]
+        if i not in rows:
+            rows[i] = frame_digest(select_rows(done, spec.where, spec.exclude))
+        detail = ("full" if spec.name == key else "brief" if in_appendix(spec, report)
+                  else "standard")
+        calls.append((fit_response, (report, done, i + 1, spec, response, detail)))
+        cache_keys.append(job_key("fit", context, i + 1, spec.model_dump(mode="json"),
+                                  response, detail, rows[i]))
     calls.append((accuracy_section, (done, report)))
-    return calls, keys
+    cache_keys.append(None)  # cheap, and it reads the whole table
+    return calls, cache_keys, keys
 
 
-def assemble(report: ReportInput, jobs: int | None = None) -> Assembled:
+def in_appendix(spec, report: ReportInput) -> bool:
+    """An analysis of one image set (its rows pinned to one level of the set factor), unless
+    the selection uses it: the report's appendix holds these."""
+    set_factor = report.set_factor
+    if spec.name == key_analysis(report, report.declared_analyses()):
+        return False
+    if not set_factor or set_factor in analysed_factors(spec, report) + list(spec.random or []):
+        return False
+    chosen = (spec.where or {}).get(set_factor)
+    return isinstance(chosen, list) and len(chosen) == 1 or isinstance(chosen, (str, int))
+
+
+def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assembled:
+    """`cache`: an analysis.report.cache.ResultCache to reuse earlier fits from (None: none)."""
     tables: dict[str, pd.DataFrame] = {}
     done = finished_rows(report.table)
     specs = report.declared_analyses()
-    calls, keys = _calls(report, done, specs)
-    results = run_all(calls, jobs)
+    calls, cache_keys, keys = _calls(report, done, specs)
+    hits = cache.hits if cache is not None else 0
+    results = run_cached(calls, cache_keys, jobs, cache)
+    reused = (cache.hits - hits) if cache is not None else 0
     (best, notes), fits, (accuracy, points) = results[0], results[1:-1], results[-1]
     factors = [f for f in report.factors if f in report.table.columns]
     sections = [design_section(report, tables), design_choice_section(report),
                 status_section(report.table, factors, tables)]
+    appendix, analysed = [], []
     for i, spec in enumerate(specs):
         outcomes = {r: fit for (j, r), fit in zip(keys, fits) if j == i}
-        sections.append(analysis_section(i + 1, spec, report, outcomes,
-                                         responses_of(spec, done)[1], tables))
+        analysed.append(AnalysisOutcome(i + 1, spec, outcomes))
+        section = analysis_section(i + 1, spec, report, outcomes, responses_of(spec, done)[1],
+                                   tables)
+        (appendix if in_appendix(spec, report) else sections).append(section)
     sections.append(surface_section(report))
     sections.append(best_section(best, notes, tables, surface_choice(report, best)))
     if accuracy is not None:
@@ -67,4 +115,7 @@ def assemble(report: ReportInput, jobs: int | None = None) -> Assembled:
     state = progress(report.table)
     banner = None if state.finished else f"Study in progress: {state.sentence()}"
     subtitle = f"Design-of-Experiments report — {state.done} of {state.total} runs finished"
-    return Assembled(Document(f"Study {report.name}", subtitle, banner, sections), tables, best)
+    summary = summary_section(report, best, notes, analysed, anchors_of(sections + appendix))
+    document = Document(f"Study {report.name}", subtitle, banner, sections, summary, appendix)
+    cacheable = sum(key is not None for key in cache_keys)
+    return Assembled(document, tables, best, reused, cacheable - reused)

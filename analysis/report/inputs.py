@@ -34,6 +34,7 @@ class ReportInput:
     sets: list[dict] = field(default_factory=list)  # name, kind, images, ground_truth
     description: str | None = None
     output: Path | None = None        # the study's output folder (for the final model)
+    study_file: Path | None = None    # the study file, as the user named it
     design: StudyDesign | None = None  # a design other than the full grid (or augmented)
     ranges: dict[str, tuple[float, float]] = field(default_factory=dict)  # continuous factors
     active: dict[str, dict[str, str]] = field(default_factory=dict)  # where each one acts
@@ -99,7 +100,7 @@ def from_study(study, table: pd.DataFrame | None = None) -> ReportInput:
         roles={n: f.role for n, f in study.factors.items()}, analyses=list(spec.analyses),
         selection=spec.selection, replicates=spec.replicates,
         constraints=[_constraint_text(c) for c in spec.constraints], sets=_set_rows(study),
-        output=study.output,
+        output=study.output, study_file=study.file,
         design=design, correlations=term_correlations(study, design) if design else None,
         ranges={n: f.range for n, f in study.factors.items() if f.is_continuous},
         active=_where_active(study))

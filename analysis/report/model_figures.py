@@ -65,8 +65,9 @@ def gains_figure(gains: dict[str, pd.DataFrame], response: str):
     return fig
 
 
-def gain_blocks(analysed, alpha: float) -> list:
-    """The gain table and bar chart of a response (nothing for a constant one)."""
+def gain_blocks(analysed, alpha: float, *, figure: bool = True) -> list:
+    """The gain table and (with `figure`) bar chart of a response (nothing for a constant
+    one)."""
     found = {f: g for f, g in analysed.gains.items() if len(g)}
     if not found:
         return []
@@ -77,10 +78,11 @@ def gain_blocks(analysed, alpha: float) -> list:
     interval = ("no interval: the comparisons are of aligned ranks" if scale == "rank" else
                 f"{1 - alpha:.0%} interval from the model's comparison with the control, "
                 "the control's mean held at its estimate")
-    figure = style.to_png(gains_figure(found, analysed.response))
-    return [Figure(figure, f"Gain of each level against its control, in percent of the "
-                           f"control's marginal mean of {analysed.response}.",
-                   f"gains on {analysed.response}"),
+    chart = [Figure(style.to_png(gains_figure(found, analysed.response)),
+                    f"Gain of each level against its control, in percent of the control's "
+                    f"marginal mean of {analysed.response}.",
+                    f"gains on {analysed.response}")] if figure else []
+    return chart + [
             table(shown, f"Gains against the control ({interval}).",
                   marked=(shown["p"].fillna(1.0) < alpha).tolist(), formats={"p": p_value},
                   rename={"gain_pct": "gain %", "lower_pct": "lower %", "upper_pct": "upper %",

@@ -81,8 +81,9 @@ def _art_blocks(analysed, alpha: float) -> list:
 BLOCKS = {"binomial": _binomial_blocks, "mixed": _mixed_blocks, "art": _art_blocks}
 
 
-def model_section(anchor: str, analysed, alpha: float) -> Section:
-    """The subsection of a response fitted by a model other than anovan, or a constant one."""
+def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full") -> Section:
+    """The subsection of a response fitted by a model other than anovan, or a constant one;
+    the gain chart only at `detail` "full" (analysis.report.response.DETAILS)."""
     response = analysed.response
     section = Section(response, anchor=anchor)
     meaning = RESPONSES.get(response)
@@ -91,5 +92,6 @@ def model_section(anchor: str, analysed, alpha: float) -> Section:
     if analysed.constant:
         return section.add(Paragraph(analysed.constant, "note"))
     section.add(*BLOCKS[analysed.kind](analysed, alpha))
-    return section.add(main_effects_block(analysed, alpha), *gain_blocks(analysed, alpha))
+    return section.add(main_effects_block(analysed, alpha),
+                       *gain_blocks(analysed, alpha, figure=detail == "full"))
 

@@ -70,10 +70,10 @@ def _comparison_blocks(analysed, goal: GoalSpec):
                   marked=(frame["vs best"] == "best").tolist())]
 
 
-def _diagnostic_blocks(analysed):
+def _diagnostic_blocks(analysed, figure: bool = True):
     diag = analysed.diagnostics
     blocks = [Paragraph(note, "note") for note in diag.warnings]
-    if len(diag.qq):
+    if len(diag.qq) and figure:
         fig = figures.residual_diagnostics(diag, analysed.response)
         blocks.insert(0, Figure(to_png(fig), f"Residual diagnostics of {analysed.response}.",
                                 "residual diagnostics"))
@@ -110,7 +110,20 @@ def _interaction_block(rows, response, factors, report: ReportInput):
                   f"interaction plots of {response}")
 
 
-def response_section(index: str, analysed, rows, spec, report: ReportInput) -> Section:
+DETAILS = ("full", "standard", "brief")
+"""How many figures a response's subsection draws (every table is in each):
+
+- full (the key analysis, the one the selection uses): all of them;
+- standard (the other analyses in the report's body): no per-configuration bar chart and no
+  gain chart (the gain table stays);
+- brief (an appendix analysis, one image set's): the comparison intervals only, the figure that
+  answers "which levels are best" — the appendix repeats the key analysis set by set, and its
+  figures were most of the report's time and pages."""
+
+
+def response_section(index: str, analysed, rows, spec, report: ReportInput, *,
+                     detail: str = "full") -> Section:
+    """The subsection of an anovan response, with the figures `detail` asks for (DETAILS)."""
     response, fit = analysed.response, analysed.anova
     goal = goal_of(response, report.selection.goals)
     section = Section(f"{response}", anchor=f"{index}-{slug(response)}")
@@ -125,16 +138,20 @@ def response_section(index: str, analysed, rows, spec, report: ReportInput) -> S
         section.add(table(fit.error_split, "Error split into lack of fit and pure error.",
                           formats={"p": p_value}))
     section.add(*[Paragraph(w, "note") for w in fit.warnings])
-    section.add(Figure(to_png(figures.main_effects(analysed.comparisons, response, fit.df_error)),
-                       "Main effects: population marginal means with 95 % confidence intervals.",
-                       f"main effects on {response}"))
+    if detail != "brief":
+        section.add(Figure(to_png(figures.main_effects(analysed.comparisons, response,
+                                                       fit.df_error)),
+                           "Main effects: population marginal means with 95 % confidence "
+                           "intervals.", f"main effects on {response}"))
     section.add(*_comparison_blocks(analysed, goal))
-    section.add(*gain_blocks(analysed, spec.alpha))
+    section.add(*gain_blocks(analysed, spec.alpha, figure=detail == "full"))
     section.add(*screening_blocks(rows, analysed, {f: report.factors.get(f)
                                                    for f in fit.factors}))
-    section.add(_interaction_block(rows, response, fit.factors, report),
-                _bars_block(rows, response, fit.factors, report))
-    section.add(*_diagnostic_blocks(analysed))
+    if detail != "brief":
+        section.add(_interaction_block(rows, response, fit.factors, report))
+    if detail == "full":
+        section.add(_bars_block(rows, response, fit.factors, report))
+    section.add(*_diagnostic_blocks(analysed, figure=detail != "brief"))
     return section
 
 

@@ -1,0 +1,359 @@
+"""The report's first section: the answer, then what it rests on, each item linked to its section.
+
+In order: the chosen configuration and why (one line for ties, one for cost), the factors ranked
+by influence per response of the key analysis (the one the selection uses), the gain of the
+chosen levels over the baseline levels in the responses' units, one main-effects figure (the
+key response's, the PNG its own section already holds), the warnings that change the reading,
+and what to run next. Nothing here fits a model: it reads the fits the sections were made from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from doe.core.best import Best
+from doe.core.responses import response as response_info
+
+from .document import Figure, Paragraph, Section, Table
+from .response import slug
+
+
+@dataclass
+class AnalysisOutcome:
+    """One analysis as the report built it: its number, spec, per-response (result, section)
+    pairs (result: analysis.study.AnalysisResult, or the error text that stopped the analysis)."""
+
+    number: int
+    spec: object
+    outcomes: dict
+
+
+def _anchor(number: int, response: str | None = None) -> str:
+    return f"analysis-{number}" + (f"-{slug(response)}" if response else "")
+
+
+def _fraction(value: float) -> str:
+    return "–" if value is None or not np.isfinite(value) else f"{value:.2f}"
+
+
+def _analysed(outcome: AnalysisOutcome):
+    """response → ResponseAnalysis of the responses that were fitted (not constant)."""
+    fitted = {}
+    for response, (result, _) in outcome.outcomes.items():
+        analysed = getattr(result, "results", {}).get(response)
+        if analysed is not None and not analysed.constant:
+            fitted[response] = analysed
+    return fitted
+
+
+# ---- the configuration ------------------------------------------------------------------------
+
+def _choice_lines(best: Best, key: AnalysisOutcome | None) -> list[Paragraph]:
+    if not best.configuration:
+        return [Paragraph(f"No configuration can be recommended yet: {best.error}.", "note",
+                          link="best")]
+    chosen = ", ".join(f"{f} = {lv}" for f, lv in best.configuration.items())
+    goals = ", ".join(f"{r} ({g.get('goal')}" + (f", weight {g['weight']:g}" if g.get("weight", 1)
+                                                 != 1 else "") + ")"
+                      for r, g in best.goals.items())
+    where = f" of analysis '{key.spec.name}'" if key else ""
+    lines = [Paragraph(f"Recommended: {chosen}.", "lead", link="best"),
+             Paragraph(f"Why: the highest mean desirability over the goals {goals}, on the "
+                       f"{best.n_runs} runs{where}; levels compared under the "
+                       f"{best.model_kind or 'tie model'}.", link="best")]
+    ties = [f"{f}: {', '.join(d.tied_with_best)}" for f, d in best.factors.items()
+            if len(d.tied_with_best) > 1]
+    lines.append(Paragraph("Ties: " + ("; ".join(ties) + " are not told apart from the best "
+                                       "level" if ties else "every chosen level is "
+                                       "significantly better than the others") + ".",
+                           link="best"))
+    lines.append(Paragraph(_cost_line(best), link="best"))
+    return lines
+
+
+def _cost_line(best: Best) -> str:
+    if not best.cost:
+        return "Cost: none declared (selection.cost), so ties go to the best mean desirability."
+    broken = [f"{f}: {d.chosen} (mean {best.cost} {d.cost[d.chosen]:.3g})"
+              for f, d in best.factors.items()
+              if d.chosen != d.best_level and d.cost and d.cost.get(d.chosen) is not None]
+    if not broken:
+        return f"Cost ({best.cost}): no tie to break, the best levels are chosen."
+    return f"Cost ({best.cost}): among tied levels the cheapest is chosen — {'; '.join(broken)}."
+
+
+# ---- influence ----------------------------------------------------------------------------------
+
+def _influence(analysed, alpha: float) -> list[tuple[str, float, str]]:
+    """(factor, ranking value, text) for each main effect of one fit, strongest first."""
+    fit = analysed.fit
+    factors = set(fit.factors)
+    tests = fit.tests()
+    tests = tests[tests["source"].isin(factors)]
+    if fit.kind == "anovan" and "partial_eta_sq" in fit.table:
+        table = fit.table.set_index("source")
+        rows = [(f, float(table.at[f, "partial_eta_sq"]),
+                 f"{f} {_fraction(table.at[f, 'partial_eta_sq'])} "
+                 f"({_fraction(table.at[f, 'partial_eta_sq_ci90_low'])}–"
+                 f"{_fraction(table.at[f, 'partial_eta_sq_ci90_high'])})")
+                for f in tests["source"]]
+    elif fit.kind == "binomial":
+        total = float(tests["statistic"].sum())
+        rows = [(r.source, float(r.statistic), f"{r.source} χ² {r.statistic:.3g}"
+                 + (f" ({100 * r.statistic / total:.0f} %)" if total > 0 else ""))
+                for r in tests.itertuples()]
+    else:
+        rows = [(r.source, float(r.statistic), f"{r.source} F {r.statistic:.3g}")
+                for r in tests.itertuples()]
+    p = dict(zip(tests["source"], tests["p"]))
+    rows = [(f, v if np.isfinite(v) else -np.inf, text + _star(p.get(f), alpha))
+            for f, v, text in rows]
+    return sorted(rows, key=lambda row: -row[1])
+
+
+def _star(p, alpha: float) -> str:
+    return " *" if p is not None and np.isfinite(p) and p < alpha else ""
+
+
+def _variance_share(analysed) -> str:
+    """The random blocks' share of the variance, for a mixed fit ("" for the others)."""
+    fit = analysed.fit
+    if fit.kind != "mixed" or fit.variance_components.empty:
+        return ""
+    parts = fit.variance_components
+    total = float(parts["variance"].sum())
+    if total <= 0:
+        return ""
+    return ", ".join(f"{g} {100 * v / total:.0f} %" for g, v in zip(parts["group"],
+                                                                   parts["variance"]))
+
+
+def _influence_table(key: AnalysisOutcome) -> Table | None:
+    fitted = _analysed(key)
+    if not fitted:
+        return None
+    ranked = {response: _influence(analysed, key.spec.alpha)
+              for response, analysed in fitted.items()}
+    width = max(len(r) for r in ranked.values())
+    rows = [[response, fitted[response].kind,
+             *(text for _, _, text in ranked[response]), *[""] * (width - len(ranked[response]))]
+            for response in ranked]
+    shares = [f"{r}: {_variance_share(a)}" for r, a in fitted.items() if _variance_share(a)]
+    return Table(["response", "model", *(ORDINALS[i] if i < len(ORDINALS) else f"{i + 1}th"
+                                         for i in range(width))], rows,
+                 f"Factors ranked by influence per response, analysis '{key.spec.name}' "
+                 "(anovan: partial η² with its 90 % interval; binomial: likelihood-ratio χ² "
+                 "and its share; mixed and ART: F); * significant at alpha = "
+                 f"{key.spec.alpha}." + (" Random blocks' share of the variance — "
+                                         + "; ".join(shares) + "." if shares else ""),
+                 link=_anchor(key.number))
+
+
+ORDINALS = ("1st", "2nd", "3rd")
+
+
+# ---- gains ------------------------------------------------------------------------------------
+
+def _unit(response: str) -> str:
+    """The unit after a difference: a difference of percentages is in percentage points."""
+    info = response_info(response)
+    if info is None or info.unit in ("", "1"):
+        return ""
+    return " points" if info.unit == "%" else f" {info.unit}"
+
+
+def _gain_cell(gains: pd.DataFrame, chosen: str | None, response: str) -> str:
+    if gains is None or gains.empty or chosen is None:
+        return ""
+    control = str(gains["control"].iloc[0])
+    if chosen == control:
+        return f"{chosen} is the baseline"
+    row = gains[gains["level"].astype(str) == chosen]
+    if row.empty:
+        return ""
+    row = row.iloc[0]
+    change = row["mean"] - row["control_mean"]
+    percent = "" if not np.isfinite(row["gain_pct"]) else f" ({row['gain_pct']:+.0f} %)"
+    return f"{chosen} vs {control}: {change:+.3g}{_unit(response)}{percent}"
+
+
+def _gains_table(key: AnalysisOutcome, best: Best) -> Table | None:
+    fitted = _analysed(key)
+    if not fitted or not best.configuration:
+        return None
+    factors = [f for f in best.configuration if any(f in a.gains for a in fitted.values())]
+    if not factors:
+        return None
+    rows = [[response, *(_gain_cell(analysed.gains.get(f), best.configuration[f], response)
+                         for f in factors)] for response, analysed in fitted.items()]
+    return Table(["response", *factors], rows,
+                 "Gain of the chosen levels over the baseline (control) levels: difference of "
+                 "the marginal means in the response's unit, and in percent of the baseline.",
+                 link=_anchor(key.number))
+
+
+# ---- the figure ---------------------------------------------------------------------------------
+
+def key_response(best: Best, key: AnalysisOutcome) -> str | None:
+    """The response the selection weighs most (the first goal among equals), else the first
+    analysed one."""
+    fitted = _analysed(key)
+    weighted = sorted(((-(g.get("weight") or 1), i, r) for i, (r, g) in
+                       enumerate(best.goals.items()) if r in fitted))
+    return weighted[0][2] if weighted else next(iter(fitted), None)
+
+
+def _main_effects_figure(key: AnalysisOutcome, response: str | None) -> Figure | None:
+    if response is None:
+        return None
+    _, section = key.outcomes.get(response, (None, None))
+    figure = next((b for b in getattr(section, "blocks", []) if isinstance(b, Figure) and
+                   b.alt == f"main effects on {response}"), None)
+    if figure is None:
+        return None
+    return Figure(figure.png, f"Main effects on {response}, the key response (analysis "
+                              f"'{key.spec.name}'): marginal means with confidence intervals.",
+                  figure.alt)
+
+
+# ---- warnings ------------------------------------------------------------------------------------
+
+def _dead_sets(table: pd.DataFrame, set_factor: str | None) -> list[Paragraph]:
+    if not set_factor or set_factor not in table or "status" not in table:
+        return []
+    finished = table[table["status"].astype(str) != "pending"]
+    lines = []
+    for name, runs in finished.groupby(finished[set_factor].astype(str), sort=False):
+        if len(runs) and not (runs["status"].astype(str) == "ok").any():
+            lines.append(Paragraph(f"Set {name}: none of its {len(runs)} finished runs built a "
+                                   "model, so its rows say nothing about the methods.", "note",
+                                   link="status"))
+    return lines
+
+
+def _failed_runs(table: pd.DataFrame) -> list[Paragraph]:
+    if "status" not in table:
+        return []
+    status = table["status"].astype(str)
+    bad = int(status.isin(["failed", "timeout"]).sum())
+    empty = int((status == "no-model").sum())
+    if not bad and not empty:
+        return []
+    return [Paragraph(f"{bad} runs failed and {empty} built no model, of {len(table)}: see why "
+                      "in Run status.", "note", link="status")]
+
+
+def _analysis_warnings(outcome: AnalysisOutcome) -> list[Paragraph]:
+    name, lines = outcome.spec.name, []
+    for response, (result, _) in outcome.outcomes.items():
+        anchor = _anchor(outcome.number, response)
+        if isinstance(result, str):
+            return [Paragraph(f"Analysis '{name}' could not be run: {result}.", "note",
+                              link=_anchor(outcome.number))]
+        analysed = result.results.get(response)
+        if analysed is None:
+            lines.append(Paragraph(f"Analysis '{name}': {response} is not analysed (too few "
+                                   "runs or levels to separate them).", "note", link=anchor))
+        elif analysed.constant:
+            lines.append(Paragraph(f"Analysis '{name}': {response} is constant, so it has no "
+                                   "test.", "note", link=anchor))
+        elif _singular(analysed):
+            lines.append(Paragraph(f"Analysis '{name}': the fit of {response} is singular "
+                                   f"({_singular(analysed)}).", "note", link=anchor))
+    return lines
+
+
+def _singular(analysed) -> str:
+    """What is singular about a fit, in words ("" when nothing is)."""
+    fit = analysed.fit
+    table = fit.table
+    if "singular" in table and table["singular"].fillna(False).astype(bool).any():
+        terms = table.loc[table["singular"].fillna(False).astype(bool), "source"]
+        return "terms " + ", ".join(map(str, terms)) + " are not estimable"
+    notes = " ".join(fit.notes)
+    return "boundary (singular) fit" if "singular" in notes else ""
+
+
+def _warnings(report, analyses: list[AnalysisOutcome], key: AnalysisOutcome | None,
+              best_notes: list[str]) -> list[Paragraph]:
+    lines = _dead_sets(report.table, report.set_factor) + _failed_runs(report.table)
+    ordered = ([key] if key else []) + [a for a in analyses if a is not key]
+    for outcome in ordered:
+        lines += _analysis_warnings(outcome)
+    lines += [Paragraph(note, "note", link="best") for note in best_notes]
+    return lines
+
+
+# ---- next --------------------------------------------------------------------------------------
+
+def _expected(best: Best) -> str:
+    """The chosen configuration's mean goal responses over its cells in the ranking."""
+    cells = [c for c in best.ranking
+             if all(str(c.get(f)) == str(lv) for f, lv in best.configuration.items())]
+    means = {r: np.mean([c[r] for c in cells if isinstance(c.get(r), (int, float))])
+             for r in best.goals if any(isinstance(c.get(r), (int, float)) for c in cells)}
+    return ", ".join(f"{r} {v:.3g}" for r, v in means.items())
+
+
+def _next_steps(best: Best, study_file) -> list[Paragraph]:
+    study = str(study_file) if study_file else "STUDY.yaml"
+    if not best.configuration:
+        return [Paragraph(f"Next: let the study finish (doe run {study} resumes it), then "
+                          "report again.")]
+    chosen = ",".join(f"{f}={lv}" for f, lv in best.configuration.items())
+    expected = _expected(best)
+    lines = [Paragraph(f"Next: doe reconstruct {study} builds the final model with this "
+                       f"configuration (it reads best.json; --config \"{chosen}\" names it "
+                       "outright).", link="final-model")]
+    lines.append(Paragraph("Confirm it: run the chosen configuration again (more replicates, "
+                           "or a new image set) and check its responses against its cells' "
+                           "means in this study" + (f" ({expected})" if expected else "")
+                           + ".",
+                           link="best"))
+    return lines
+
+
+def key_analysis(report, specs) -> str | None:
+    """The name of the analysis the report leads with: the one the selection uses, else the
+    first declared."""
+    names = [spec.name for spec in specs]
+    return report.selection.analysis if report.selection.analysis in names else next(
+        iter(names), None)
+
+
+def _keep_links_to(section: Section, anchors: set[str]) -> Section:
+    """Blank the links of items whose section the report does not have (a final-model link in
+    a report made from a table alone)."""
+    for block in section.blocks:
+        if getattr(block, "link", "") and block.link not in anchors:
+            block.link = ""
+    return section
+
+
+def anchors_of(sections: list[Section]) -> set[str]:
+    found, stack = set(), list(sections)
+    while stack:
+        section = stack.pop()
+        found.add(section.anchor)
+        stack.extend(section.children)
+    return found
+
+
+def summary_section(report, best: Best, best_notes: list[str],
+                    analyses: list[AnalysisOutcome], anchors: set[str]) -> Section:
+    """The summary; `analyses` are every declared analysis as the report built them, `anchors`
+    those of the report's sections (the summary links only to these)."""
+    name = key_analysis(report, [a.spec for a in analyses])
+    key = next((a for a in analyses if a.spec.name == name), None)
+    section = Section("Summary", anchor="summary")
+    section.add(*_choice_lines(best, key))
+    if key is not None:
+        section.add(_influence_table(key), _gains_table(key, best),
+                    _main_effects_figure(key, key_response(best, key)))
+    warnings = _warnings(report, analyses, key, best_notes)
+    if warnings:
+        section.add(Paragraph("What changes the reading:", "lead"), *warnings)
+    return _keep_links_to(section.add(*_next_steps(best, report.study_file)), anchors)

@@ -1,0 +1,105 @@
+"""The report's summary: the answer first, each item linked to the section it sums up; analyses
+of one image set in a folded appendix."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.report.assemble import assemble
+from analysis.report.document import Figure, Paragraph, Table
+from analysis.report.html import render_html
+from analysis.report.summary import anchors_of
+from doe.core.schema import AnalysisSpec, SelectionSpec
+
+from .report_tables import FACTORS, make_input, results_table
+
+
+def _section(document, title):
+    return next(s for s in document.sections if s.title == title)
+
+
+@pytest.fixture(scope="module")
+def built():
+    return assemble(make_input(selection=SelectionSpec(analysis="main")), jobs=1)
+
+
+def test_summary_opens_with_the_recommended_configuration(built):
+    lead = built.document.summary.blocks[0]
+    chosen = ", ".join(f"{f} = {lv}" for f, lv in built.best.configuration.items())
+    assert lead.text == f"Recommended: {chosen}." and lead.link == "best"
+    # the table's planted effects: CLAHE and the full-resolution level are best
+    assert built.best.configuration == {"EN": "CLAHE", "PYR": "1"}
+
+
+def test_factors_ranked_by_partial_eta_squared(built):
+    ranking = next(b for b in built.document.summary.blocks
+                   if isinstance(b, Table) and b.columns[:2] == ["response", "model"])
+    anova = _section(built.document, "Analysis 1: main").children[0].blocks
+    table = next(b for b in anova if isinstance(b, Table) and "partial η²" in b.columns)
+    column = table.columns.index("partial η²")
+    eta = {row[0]: float(row[column]) for row in table.rows if row[0] in FACTORS}
+    row = next(r for r in ranking.rows if r[0] == "pct_matched")
+    ranked = [cell.split()[0] for cell in row[2:] if cell]
+    assert ranked == sorted(eta, key=eta.get, reverse=True)
+    assert row[2].startswith(f"{ranked[0]} {eta[ranked[0]]:.2f} (")
+
+
+def test_gain_of_the_chosen_level_is_the_difference_of_marginal_means(built):
+    gains = next(b for b in built.document.summary.blocks
+                 if isinstance(b, Table) and b.columns[0] == "response" and "EN" in b.columns)
+    row = next(r for r in gains.rows if r[0] == "pct_matched")
+    result = built.tables["01_main_means"]
+    means = result[(result["response"] == "pct_matched") & (result["factor"] == "EN")]
+    by_level = dict(zip(means["level"].astype(str), means["mean"]))
+    change = by_level["CLAHE"] - by_level["OR"]
+    assert row[1].startswith(f"CLAHE vs OR: {change:+.3g} points (")
+    assert row[2] == "1 is the baseline"
+
+
+def test_summary_figure_reuses_the_key_responses_png(built):
+    figure = next(b for b in built.document.summary.blocks if isinstance(b, Figure))
+    key = "pct_matched"  # the first default goal with a column in this table (equal weights)
+    assert key in figure.caption
+    section = next(c for c in _section(built.document, "Analysis 1: main").children
+                   if c.title == key)
+    assert any(isinstance(b, Figure) and b.png is figure.png for b in section.blocks)
+
+
+def test_every_summary_link_lands_on_a_section(built):
+    links = [b.link for b in built.document.summary.blocks if getattr(b, "link", "")]
+    assert len(links) >= 5 and set(links) <= anchors_of(built.document.sections)
+
+
+def test_dead_sets_and_constant_responses_are_warned_of():
+    table = results_table()
+    table.loc[table["SET"] == "s2", ["status", "pct_matched", "reproj_error_fullres_px"]] = [
+        "no-model", np.nan, np.nan]
+    table["reproj_error_fullres_px"] = 1.0
+    built = assemble(make_input(table), jobs=1)
+    notes = [b.text for b in built.document.summary.blocks
+             if isinstance(b, Paragraph) and b.kind == "note"]
+    assert any(n.startswith("Set s2: none of its 12 finished runs built a model") for n in notes)
+    assert any("reproj_error_fullres_px is constant" in n for n in notes)
+
+
+def test_per_set_analyses_fold_into_the_appendix():
+    analyses = [AnalysisSpec(name="main", responses=["pct_matched"], model="linear"),
+                AnalysisSpec(name="only-s1", where={"SET": ["s1"]}, factors=["EN", "PYR"],
+                             responses=["pct_matched"], model="linear")]
+    built = assemble(make_input(analyses=analyses), jobs=1)
+    assert [s.title for s in built.document.appendix] == ["Analysis 2: only-s1"]
+    assert "Analysis 2: only-s1" not in [s.title for s in built.document.sections]
+    page = render_html(built.document, "now")
+    summary, appendix = page.index('id="summary"'), page.index('id="appendix"')
+    assert summary < page.index('id="analysis-1"') < appendix
+    assert "<details>\n    <summary>Analysis 2: only-s1</summary>" in page[appendix:]
+
+
+def test_no_best_yet_says_why_first():
+    table = results_table().assign(status="failed")
+    table[["pct_matched", "reproj_error_fullres_px"]] = np.nan
+    built = assemble(make_input(pd.DataFrame(table)), jobs=1)
+    lead = built.document.summary.blocks[0]
+    assert lead.text.startswith("No configuration can be recommended yet") and lead.kind == "note"
