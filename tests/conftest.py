@@ -34,3 +34,19 @@ def subvo_images() -> Path:
         pytest.skip(f"real underwater frames not available: {SUBVO} is absent "
                     "(it ships beside the repository in ../shared, not with it)")
     return SUBVO
+
+
+@pytest.fixture(autouse=True, scope="session")
+def report_cache_folder(tmp_path_factory):
+    """`doe report` reuses fits from the user's cache folder; the tests use one of their own,
+    so they neither read nor fill the user's."""
+    import os
+
+    folder = tmp_path_factory.mktemp("report-cache")
+    previous = os.environ.get("DOE_CACHE_DIR")
+    os.environ["DOE_CACHE_DIR"] = str(folder)
+    yield folder
+    if previous is None:
+        os.environ.pop("DOE_CACHE_DIR", None)
+    else:
+        os.environ["DOE_CACHE_DIR"] = previous

@@ -7,6 +7,6 @@
 """
 
 from .inputs import ReportInput, from_study
-from .writer import FORMATS, write_report
+from .writer import FORMATS, PDF_PARTS, write_report
 
-__all__ = ["FORMATS", "ReportInput", "from_study", "write_report"]
+__all__ = ["FORMATS", "PDF_PARTS", "ReportInput", "from_study", "write_report"]

@@ -24,8 +24,27 @@ def _call(job):
     return function(*args)
 
 
+def run_cached(calls: list[tuple], keys: list[str | None], jobs: int | None = None,
+               cache=None) -> list:
+    """`run_all`, taking from `cache` (analysis.report.cache.ResultCache) the results of the
+    calls whose key it holds and storing the others'; a None key is never cached."""
+    if cache is None:
+        return run_all(calls, jobs)
+    from .cache import MISSING
+
+    results = [cache.get(key) if key is not None else MISSING for key in keys]
+    todo = [i for i, result in enumerate(results) if result is MISSING]
+    for i, result in zip(todo, run_all([calls[i] for i in todo], jobs)):
+        results[i] = result
+        if keys[i] is not None:
+            cache.put(keys[i], result)
+    return results
+
+
 def run_all(calls: list[tuple], jobs: int | None = None) -> list:
     """`[f(*args) for f, args in calls]`, in order, on up to `jobs` processes."""
+    if not calls:
+        return []
     jobs = min(jobs or default_jobs(), len(calls))
     if jobs <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         return [_call(call) for call in calls]

@@ -24,6 +24,7 @@ from .inputs import ReportInput
 from .pdf import write_pdf
 
 FORMATS = ("html", "pdf")
+PDF_PARTS = ("full", "summary")
 # what a report folder holds; anything else in it means the folder is not only a report
 REPORT_FILES = frozenset({"report.html", "report.pdf", "tables", "best.json"})
 
@@ -65,25 +66,41 @@ def _write_folder(folder: Path, payloads: dict, built) -> None:
     built.best.write(folder / "best.json")
 
 
-def write_report(report: ReportInput, out, formats=FORMATS, *,
-                 jobs: int | None = None) -> dict[str, Path]:
+class Written(dict):
+    """The written paths by kind ("html", "pdf", "tables", "best"), with `pages` (the PDF's
+    page count per part: summary, body, appendix, total; empty without a PDF), `reused` and
+    `computed` (report jobs taken from the cache, and run)."""
+
+    pages: dict[str, int]
+    reused: int
+    computed: int
+
+
+def write_report(report: ReportInput, out, formats=FORMATS, *, jobs: int | None = None,
+                 pdf: str = "full", cache=None) -> Written:
     """Write report.html / report.pdf (as asked), tables/*.csv and best.json into `out`.
 
-    `jobs`: worker processes for the analyses and figures (default: one per core).
-    Returns the written paths by kind ("html", "pdf", "tables", "best")."""
+    `jobs`: worker processes for the analyses and figures (default: one per core); `pdf`:
+    "full", or "summary" for a PDF of the summary pages only; `cache`: an
+    analysis.report.cache.ResultCache that earlier reports' fits are reused from (None: fit
+    everything)."""
     unknown = [f for f in formats if f not in FORMATS]
     if unknown:
         raise ValueError(f"formats: unknown format '{unknown[0]}' (allowed: html, pdf)")
+    if pdf not in PDF_PARTS:
+        raise ValueError(f"pdf: unknown part '{pdf}' (allowed: full, summary)")
     out = Path(out)
     _check_replaceable(out)
-    built = assemble(report, jobs)
+    built = assemble(report, jobs, cache)
+    if cache is not None:
+        cache.prune()
     generated = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
-    payloads = {}
+    payloads, pages = {}, {}
     if "html" in formats:
         payloads["html"] = render_html(built.document, generated).encode("utf-8")
     if "pdf" in formats:
         buffer = io.BytesIO()
-        write_pdf(built.document, buffer, generated)
+        pages = write_pdf(built.document, buffer, generated, pdf)
         payloads["pdf"] = buffer.getvalue()
     out.parent.mkdir(parents=True, exist_ok=True)
     fresh = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.new."))
@@ -93,6 +110,7 @@ def write_report(report: ReportInput, out, formats=FORMATS, *,
     finally:
         if fresh.exists():
             shutil.rmtree(fresh)
-    written = {kind: out / f"report.{kind}" for kind in payloads}
+    written = Written({kind: out / f"report.{kind}" for kind in payloads})
     written.update(tables=out / "tables", best=out / "best.json")
+    written.pages, written.reused, written.computed = pages, built.reused, built.computed
     return written

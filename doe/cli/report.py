@@ -24,12 +24,18 @@ def _formats(ctx, param, value: str) -> tuple[str, ...]:
               help="folder to write into (default: OUTPUT/report)")
 @click.option("--format", "formats", default="html,pdf", show_default=True, callback=_formats,
               help="html, pdf or both, comma-separated")
-def report(study, out, formats):
+@click.option("--pdf", "pdf_part", type=click.Choice(["full", "summary"]), default="full",
+              show_default=True, help="the whole report, or only its summary pages")
+@click.option("--no-cache", is_flag=True,
+              help="fit every analysis anew (default: reuse the fits of earlier reports whose "
+                   "analysis and results have not changed)")
+def report(study, out, formats, pdf_part, no_cache):
     """Write report.html, report.pdf, tables/*.csv and best.json for a study (also while it is
     still running: the report covers the finished runs and says how many are pending)."""
     from pathlib import Path
 
     from analysis.report import from_study, write_report
+    from analysis.report.cache import ResultCache
     from analysis.report.status import progress
 
     from ..core.paths import REPORT, inside
@@ -37,13 +43,24 @@ def report(study, out, formats):
     loaded = load_study(study)
     target = Path(out) if out else inside(loaded.output, REPORT)
     data = from_study(loaded)
-    written = write_report(data, target, formats)
+    cache = None if no_cache else ResultCache()
+    written = write_report(data, target, formats, pdf=pdf_part, cache=cache)
     click.echo(f"{loaded.name}: {progress(data.table).sentence()}")
     for kind in ("html", "pdf", "tables", "best"):
         if kind in written:
-            click.echo(f"  {kind:<6} {written[kind]}")
+            click.echo(f"  {kind:<6} {written[kind]}" + (_pages(written.pages)
+                                                          if kind == "pdf" else ""))
+    if cache is not None:
+        click.echo(f"  fits   {written.reused} reused from earlier reports, "
+                   f"{written.computed} computed")
     if out:  # not where `doe reconstruct` looks by default
         click.echo(f"Final model from it: doe reconstruct {study} --best {written['best']}")
+
+
+def _pages(pages: dict) -> str:
+    parts = ", ".join(f"{part} {pages[part]}" for part in ("summary", "body", "appendix")
+                      if pages.get(part))
+    return f"  ({pages.get('total', 0)} pages: {parts})" if parts else ""
 
 
 COMMANDS = [report]

@@ -8,6 +8,7 @@ and the page source must hold it escaped. Chromium runs once for the whole modul
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -95,6 +96,18 @@ def test_screenshot_is_not_blank(screenshot):
     assert pixels.shape[:2] == (2000, 1280)
     dark = (pixels.mean(axis=2) < 0.5).mean()
     assert 0.005 < dark < 0.5 and np.std(pixels) > 0.05  # text and figures, not a blank page
+
+
+def test_a_second_report_reuses_every_fit_and_prints_its_pages(study_report, tmp_path, capsys):
+    capsys.readouterr()
+    study = study_report.parent.parent / "study.yaml"
+    assert main(["report", str(study), "--out", str(tmp_path / "again"), "--pdf",
+                 "summary"]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"pdf +\S+report\.pdf +\((\d+) pages: summary \1\)", out), out
+    reused, computed = map(int, re.search(r"fits +(\d+) reused from earlier reports, (\d+) "
+                                          r"computed", out).groups())
+    assert reused >= 3 and computed == 0
 
 
 def test_pdf_renders_with_one_section_per_analysis(study_report, tmp_path):
