@@ -9,6 +9,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
@@ -116,12 +117,17 @@ def _interaction_panel(ax, rows: pd.DataFrame, a: str, b: str, response: str, le
     x = rows[a].map({lv: i for i, lv in enumerate(x_levels)}).to_numpy()
     trace = rows[b].map({lv: i for i, lv in enumerate(t_levels)}).to_numpy()
     looks = style.series_styles(len(t_levels))
-    interaction_plot(x, trace, rows[response].to_numpy(float), ax=ax,
-                     colors=[s["color"] for s in looks], markers=[s["marker"] for s in looks],
-                     linestyles=[s["linestyle"] for s in looks], ms=4, lw=1.1)
+    with matplotlib.rc_context({"legend.fontsize": 6, "legend.title_fontsize": 6}):
+        interaction_plot(x, trace, rows[response].to_numpy(float), ax=ax,
+                         colors=[s["color"] for s in looks], markers=[s["marker"] for s in looks],
+                         linestyles=[s["linestyle"] for s in looks], ms=4, lw=1.1,
+                         legendtitle=b, legendloc="best")
     ax.set_xticks(range(len(x_levels)), x_levels, rotation=30 if len(x_levels) > 4 else 0)
-    handles = ax.get_legend().legend_handles if ax.get_legend() else []
-    ax.legend(handles, t_levels, title=b, fontsize=6, title_fontsize=6, loc="best")
+    legend = ax.get_legend()
+    # statsmodels names the traces by their codes: the level names instead (relabelling the
+    # legend it drew, rather than drawing a second one, saves a legend per panel)
+    for text, name in zip(legend.get_texts() if legend else [], t_levels):
+        text.set_text(name)
     ax.set_xlabel(a)
     ax.set_ylabel(f"mean {response}")
     ax.margins(x=0.1)

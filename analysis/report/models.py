@@ -83,7 +83,8 @@ BLOCKS = {"binomial": _binomial_blocks, "mixed": _mixed_blocks, "art": _art_bloc
 
 def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full") -> Section:
     """The subsection of a response fitted by a model other than anovan, or a constant one;
-    the gain chart only at `detail` "full" (analysis.report.response.DETAILS)."""
+    the main-effects figure but at `detail` "brief", the gain chart only at "full"
+    (analysis.report.response.DETAILS)."""
     response = analysed.response
     section = Section(response, anchor=anchor)
     meaning = RESPONSES.get(response)
@@ -92,6 +93,7 @@ def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full") 
     if analysed.constant:
         return section.add(Paragraph(analysed.constant, "note"))
     section.add(*BLOCKS[analysed.kind](analysed, alpha))
-    return section.add(main_effects_block(analysed, alpha),
-                       *gain_blocks(analysed, alpha, figure=detail == "full"))
+    if detail != "brief":
+        section.add(main_effects_block(analysed, alpha))
+    return section.add(*gain_blocks(analysed, alpha, figure=detail == "full"))
 

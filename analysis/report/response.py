@@ -57,17 +57,22 @@ def _means_frame(comparisons: dict, goal: GoalSpec) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
-def _comparison_blocks(analysed, goal: GoalSpec):
+def _comparison_blocks(analysed, goal: GoalSpec, figure: bool = True):
+    """The comparison-interval chart (with `figure`) and the marginal means with letters."""
     frame = _means_frame(analysed.comparisons, goal)
-    fig = figures.multcompare_intervals(analysed.comparisons, analysed.response, goal)
     best = frame[frame["vs best"] == "best"]
-    summary = "; ".join(f"{r.factor}: {r.level}" for r in best.itertuples())
-    caption = (f"Comparison intervals of the marginal means ({goal.goal} is better). "
-               f"Best levels — {summary or 'none estimable'}. Intervals that do not overlap "
-               "differ significantly; dark grey levels are tied with the best.")
-    return [Figure(to_png(fig), caption, f"multiple comparison of {analysed.response}"),
-            table(frame, "Marginal means: levels sharing a letter do not differ significantly.",
-                  marked=(frame["vs best"] == "best").tolist())]
+    summary = (f"Best levels ({goal.goal} is better) — "
+               + ("; ".join(f"{r.factor}: {r.level}" for r in best.itertuples())
+                  or "none estimable") + ".")
+    means = table(frame, "Marginal means: levels sharing a letter do not differ significantly."
+                  + ("" if figure else " " + summary),
+                  marked=(frame["vs best"] == "best").tolist())
+    if not figure:
+        return [means]
+    chart = figures.multcompare_intervals(analysed.comparisons, analysed.response, goal)
+    caption = (f"Comparison intervals of the marginal means. {summary} Intervals that do not "
+               "overlap differ significantly; dark grey levels are tied with the best.")
+    return [Figure(to_png(chart), caption, f"multiple comparison of {analysed.response}"), means]
 
 
 def _diagnostic_blocks(analysed, figure: bool = True):
@@ -114,11 +119,13 @@ DETAILS = ("full", "standard", "brief")
 """How many figures a response's subsection draws (every table is in each):
 
 - full (the key analysis, the one the selection uses): all of them;
-- standard (the other analyses in the report's body): no per-configuration bar chart and no
-  gain chart (the gain table stays);
-- brief (an appendix analysis, one image set's): the comparison intervals only, the figure that
-  answers "which levels are best" — the appendix repeats the key analysis set by set, and its
-  figures were most of the report's time and pages."""
+- standard (the other analyses in the report's body): main effects and comparison intervals
+  (no gain chart, interaction plots, per-configuration bars or residual plots; their tables
+  stay);
+- brief (an appendix analysis, one image set's): none — its tables (ANOVA, marginal means with
+  letters and each level's verdict against the best, gains, diagnostics) answer the appendix's
+  question, whether the key analysis holds set by set, and its figures were most of the
+  report's time and pages."""
 
 
 def response_section(index: str, analysed, rows, spec, report: ReportInput, *,
@@ -143,15 +150,14 @@ def response_section(index: str, analysed, rows, spec, report: ReportInput, *,
                                                        fit.df_error)),
                            "Main effects: population marginal means with 95 % confidence "
                            "intervals.", f"main effects on {response}"))
-    section.add(*_comparison_blocks(analysed, goal))
+    section.add(*_comparison_blocks(analysed, goal, figure=detail != "brief"))
     section.add(*gain_blocks(analysed, spec.alpha, figure=detail == "full"))
     section.add(*screening_blocks(rows, analysed, {f: report.factors.get(f)
                                                    for f in fit.factors}))
-    if detail != "brief":
-        section.add(_interaction_block(rows, response, fit.factors, report))
     if detail == "full":
-        section.add(_bars_block(rows, response, fit.factors, report))
-    section.add(*_diagnostic_blocks(analysed, figure=detail != "brief"))
+        section.add(_interaction_block(rows, response, fit.factors, report),
+                    _bars_block(rows, response, fit.factors, report))
+    section.add(*_diagnostic_blocks(analysed, figure=detail == "full"))
     return section
 
 

@@ -76,6 +76,9 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kw
 
 
 PAD_INCHES = 0.08  # white border kept around a figure's content
+# zlib level of the PNGs: on a report's figures (flat greys) 3 encodes a quarter faster than
+# Pillow's default 6, and the files come out no larger
+PNG_COMPRESSION = 3
 
 
 def _ink_box(pixels: np.ndarray) -> tuple[int, int, int, int] | None:
@@ -112,6 +115,7 @@ def to_png(fig) -> bytes:
         if box is None:
             fig.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight", pad_inches=PAD_INCHES)
         else:
-            Image.fromarray(pixels[box[1]:box[3], box[0]:box[2], :3]).save(buffer, format="png")
+            Image.fromarray(pixels[box[1]:box[3], box[0]:box[2], :3]).save(
+                buffer, format="png", compress_level=PNG_COMPRESSION)
     plt.close(fig)
     return buffer.getvalue()

@@ -95,11 +95,7 @@ def _influence(analysed, alpha: float) -> list[tuple[str, float, str]]:
     tests = tests[tests["source"].isin(factors)]
     if fit.kind == "anovan" and "partial_eta_sq" in fit.table:
         table = fit.table.set_index("source")
-        rows = [(f, float(table.at[f, "partial_eta_sq"]),
-                 f"{f} {_fraction(table.at[f, 'partial_eta_sq'])} "
-                 f"({_fraction(table.at[f, 'partial_eta_sq_ci90_low'])}–"
-                 f"{_fraction(table.at[f, 'partial_eta_sq_ci90_high'])})")
-                for f in tests["source"]]
+        rows = [_eta_entry(f, table.loc[f]) for f in tests["source"]]
     elif fit.kind == "binomial":
         total = float(tests["statistic"].sum())
         rows = [(r.source, float(r.statistic), f"{r.source} χ² {r.statistic:.3g}"
@@ -112,6 +108,18 @@ def _influence(analysed, alpha: float) -> list[tuple[str, float, str]]:
     rows = [(f, v if np.isfinite(v) else -np.inf, text + _star(p.get(f), alpha))
             for f, v, text in rows]
     return sorted(rows, key=lambda row: -row[1])
+
+
+def _eta_entry(factor: str, row) -> tuple[str, float, str]:
+    """(factor, partial η², "EN 0.62 (0.48–0.71)"); a term the fit cannot estimate ranks
+    last."""
+    if bool(row.get("singular", False)) or not np.isfinite(row["partial_eta_sq"]):
+        return factor, -np.inf, f"{factor} not estimable"
+    low, high = row["partial_eta_sq_ci90_low"], row["partial_eta_sq_ci90_high"]
+    interval = (f" ({_fraction(low)}–{_fraction(high)})"
+                if np.isfinite(low) and np.isfinite(high) else "")
+    eta = float(row["partial_eta_sq"])
+    return factor, eta, f"{factor} {_fraction(eta)}{interval}"
 
 
 def _star(p, alpha: float) -> str:
@@ -238,43 +246,52 @@ def _failed_runs(table: pd.DataFrame) -> list[Paragraph]:
     if "status" not in table:
         return []
     status = table["status"].astype(str)
-    bad = int(status.isin(["failed", "timeout"]).sum())
-    empty = int((status == "no-model").sum())
-    if not bad and not empty:
+    counts = [(int(status.isin(["failed", "timeout"]).sum()), "failed"),
+              (int((status == "no-model").sum()), "built no model")]
+    parts = [f"{n} {'run' if n == 1 else 'runs'} {what}" for n, what in counts if n]
+    if not parts:
         return []
-    return [Paragraph(f"{bad} runs failed and {empty} built no model, of {len(table)}: see why "
-                      "in Run status.", "note", link="status")]
+    return [Paragraph(f"{' and '.join(parts)}, of {len(table)}: see why in Run status.", "note",
+                      link="status")]
+
+
+WHY = {"missing": "not analysed (too few runs or levels to separate them)",
+       "constant": "constant, so without a test",
+       "singular": "singular fits (terms not estimable, or a variance at its boundary)"}
+
+
+def _problem(result, response: str) -> str | None:
+    """What keeps a response's fit from being read as usual (a WHY key), or None."""
+    analysed = result.results.get(response)
+    if analysed is None:
+        return "missing"
+    if analysed.constant:
+        return "constant"
+    return "singular" if _singular(analysed) else None
 
 
 def _analysis_warnings(outcome: AnalysisOutcome) -> list[Paragraph]:
-    name, lines = outcome.spec.name, []
+    """One line per kind of problem of an analysis, naming its responses."""
+    name = outcome.spec.name
+    found: dict[str, list[str]] = {}
     for response, (result, _) in outcome.outcomes.items():
-        anchor = _anchor(outcome.number, response)
         if isinstance(result, str):
             return [Paragraph(f"Analysis '{name}' could not be run: {result}.", "note",
                               link=_anchor(outcome.number))]
-        analysed = result.results.get(response)
-        if analysed is None:
-            lines.append(Paragraph(f"Analysis '{name}': {response} is not analysed (too few "
-                                   "runs or levels to separate them).", "note", link=anchor))
-        elif analysed.constant:
-            lines.append(Paragraph(f"Analysis '{name}': {response} is constant, so it has no "
-                                   "test.", "note", link=anchor))
-        elif _singular(analysed):
-            lines.append(Paragraph(f"Analysis '{name}': the fit of {response} is singular "
-                                   f"({_singular(analysed)}).", "note", link=anchor))
-    return lines
+        kind = _problem(result, response)
+        if kind:
+            found.setdefault(kind, []).append(response)
+    return [Paragraph(f"Analysis '{name}': {', '.join(responses)} — {WHY[kind]}.", "note",
+                      link=_anchor(outcome.number, responses[0]))
+            for kind, responses in found.items()]
 
 
-def _singular(analysed) -> str:
-    """What is singular about a fit, in words ("" when nothing is)."""
-    fit = analysed.fit
-    table = fit.table
+def _singular(analysed) -> bool:
+    """Whether a fit has a term it cannot estimate or is a boundary (singular) mixed fit."""
+    table = analysed.fit.table
     if "singular" in table and table["singular"].fillna(False).astype(bool).any():
-        terms = table.loc[table["singular"].fillna(False).astype(bool), "source"]
-        return "terms " + ", ".join(map(str, terms)) + " are not estimable"
-    notes = " ".join(fit.notes)
-    return "boundary (singular) fit" if "singular" in notes else ""
+        return True
+    return any("singular" in note for note in analysed.fit.notes)
 
 
 def _warnings(report, analyses: list[AnalysisOutcome], key: AnalysisOutcome | None,

@@ -81,7 +81,7 @@ def test_dead_sets_and_constant_responses_are_warned_of():
     notes = [b.text for b in built.document.summary.blocks
              if isinstance(b, Paragraph) and b.kind == "note"]
     assert any(n.startswith("Set s2: none of its 12 finished runs built a model") for n in notes)
-    assert any("reproj_error_fullres_px is constant" in n for n in notes)
+    assert "Analysis 'main': reproj_error_fullres_px — constant, so without a test." in notes
 
 
 def test_per_set_analyses_fold_into_the_appendix():
