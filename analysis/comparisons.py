@@ -214,6 +214,24 @@ def pairs(n_groups: int, control: int | None = None) -> list[tuple[int, int]]:
     return [(i, control) for i in range(n_groups) if i != control]
 
 
+def halfwidths(pair_list, bounds: np.ndarray, k: int, usable: np.ndarray) -> np.ndarray:
+    """Comparison-interval half-widths (Hochberg & Tamhane; MATLAB multcompare's display):
+    the least-squares M with M_i + M_j ≈ bound_ij (a pair's critical difference, crit·SE_ij)
+    over the estimable pairs, min-norm for k = 2. Two levels' intervals m ± M then fail to
+    overlap exactly when their difference is significant if every SE_ij is the same, and
+    nearly so otherwise."""
+    out = np.full(k, np.nan)
+    rows = [(i, j, b) for (i, j), b in zip(pair_list, bounds) if np.isfinite(b)]
+    if not rows:
+        return out
+    A = np.zeros((len(rows), k))
+    for r, (i, j, _) in enumerate(rows):
+        A[r, i] = A[r, j] = 1.0
+    solution = np.linalg.lstsq(A[:, usable], np.array([b for *_, b in rows]), rcond=None)[0]
+    out[usable] = solution
+    return out
+
+
 def control_index(means: pd.DataFrame, dims: list[str], control) -> int | None:
     """The row of the control among the means over `dims` (`control` as the group name
     'F=level' or the bare level, 'a,b' over several dimensions); one clear error when it is

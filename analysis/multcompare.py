@@ -50,20 +50,6 @@ def normalise_ctype(ctype: str) -> str:
     return comparisons.normalise_method(ctype)
 
 
-def _halfwidths(pairs, bounds: np.ndarray, k: int, usable: np.ndarray) -> np.ndarray:
-    """Least-squares M with M_i + M_j ≈ crit·SE_ij over the estimable pairs (min-norm for k = 2)."""
-    out = np.full(k, np.nan)
-    rows = [(i, j, b) for (i, j), b in zip(pairs, bounds) if np.isfinite(b)]
-    if not rows:
-        return out
-    A = np.zeros((len(rows), k))
-    for r, (i, j, _) in enumerate(rows):
-        A[r, i] = A[r, j] = 1.0
-    solution = np.linalg.lstsq(A[:, usable], np.array([b for *_, b in rows]), rcond=None)[0]
-    out[usable] = solution
-    return out
-
-
 def compact_letters(means: np.ndarray, significant: set[tuple[int, int]]) -> list[str]:
     """Compact letter display by insert-and-absorb (Piepho 2004); 'a' marks the highest mean."""
     usable = [i for i in range(len(means)) if np.isfinite(means[i])]
@@ -123,8 +109,9 @@ def multcompare(result: AnovaResult, dims, *, ctype: str = "tukey-kramer",
     usable = means["estimable"].to_numpy()
     groups = means["group"].tolist()
     crit = comparisons.critical_value(family, result.df_error, alpha)
-    means["halfwidth"] = (_halfwidths(comparisons.pairs(len(means)), crit * table["se"].to_numpy(),
-                                      len(means), usable) if ctrl is None else np.nan)
+    means["halfwidth"] = (comparisons.halfwidths(comparisons.pairs(len(means)),
+                                                 crit * table["se"].to_numpy(), len(means),
+                                                 usable) if ctrl is None else np.nan)
     significant = comparisons.significant_pairs(table, len(means), ctrl)
     means["letters"] = compact_letters(means["mean"].to_numpy(), significant)
     means = means.drop(columns="estimable")

@@ -82,7 +82,8 @@ def fit_response(report: ReportInput, done: pd.DataFrame, number_: int, spec, re
     analysed = result.results[response]
     if analysed.kind != "anovan" or analysed.constant:
         anchor = f"analysis-{number_}-{slug(response)}"
-        return result, model_section(anchor, analysed, spec.alpha, detail=detail)
+        return result, model_section(anchor, analysed, spec.alpha, detail=detail,
+                                     goals=report.selection.goals)
     rows = apply_failures(select_rows(done, spec.where, spec.exclude), [response], spec.failed)
     return result, response_section(f"analysis-{number_}", analysed, rows, spec, report,
                                     detail=detail)

@@ -66,11 +66,21 @@ def main_effects(comparisons: dict, response: str, df_error: int):
     return fig
 
 
+def interval_bounds(means: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Each level's comparison interval: `low`/`high` where a model gives them (they need not
+    be symmetric: probabilities of a logistic model), else mean ± halfwidth (anovan)."""
+    if "low" in means:
+        return means["low"].to_numpy(float), means["high"].to_numpy(float)
+    centre, width = means["mean"].to_numpy(float), means["halfwidth"].to_numpy(float)
+    return centre - width, centre + width
+
+
 def _interval_panel(ax, comparison, factor: str, goal) -> None:
     means = comparison.means
     best = best_level(means, goal)
     differs = differs_from(comparison, best) if best is not None else [False] * len(means)
     y = np.arange(len(means))[::-1]
+    lows, highs = interval_bounds(means)
     for i, row in enumerate(means.itertuples()):
         if i == best:
             look = dict(color=style.BEST, lw=2.6, marker="s", ms=6, ls="-")
@@ -78,13 +88,12 @@ def _interval_panel(ax, comparison, factor: str, goal) -> None:
             look = dict(color=style.DIFFERENT, lw=1.3, marker="x", ms=5, ls="--")
         else:
             look = dict(color=style.TIED, lw=1.6, marker="o", ms=4, ls="-", mfc="white")
-        ax.plot([row.mean - row.halfwidth, row.mean + row.halfwidth], [y[i]] * 2,
+        ax.plot([lows[i], highs[i]], [y[i]] * 2,
                 **{k: v for k, v in look.items() if k not in ("marker", "ms", "mfc")})
         ax.plot([row.mean], [y[i]], **{k: v for k, v in look.items() if k not in ("lw", "ls")})
-    if best is not None and np.isfinite(means["halfwidth"].iloc[best]):
-        for edge in (-1, 1):
-            ax.axvline(means["mean"].iloc[best] + edge * means["halfwidth"].iloc[best],
-                       color="0.5", lw=0.7, ls=":")
+    if best is not None and np.isfinite(lows[best]) and np.isfinite(highs[best]):
+        for edge in (lows[best], highs[best]):
+            ax.axvline(edge, color="0.5", lw=0.7, ls=":")
     ax.set_yticks(y, means[factor].astype(str))
     ax.set_ylabel(factor)
     ax.margins(y=0.2)

@@ -1,14 +1,17 @@
 """Figures and tables every model gets through analysis.fit.ModelFit: main effects on the response
-scale, the gain of each level against the control, and — for an unreplicated two-level design —
-the Pareto chart and half-normal plot of its effects."""
+scale, comparison intervals, the gain of each level against the control, and — for an
+unreplicated two-level design — the Pareto chart and half-normal plot of its effects."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from ..effects import screening
 from ..errors import AnalysisError
+from ..intervals import comparison_intervals
 from . import figures, style
 from .document import Figure, Paragraph
 from .effects_figures import half_normal_plot, pareto_chart
@@ -87,6 +90,46 @@ def gain_blocks(analysed, alpha: float, *, figure: bool = True) -> list:
                   marked=(shown["p"].fillna(1.0) < alpha).tolist(), formats={"p": p_value},
                   rename={"gain_pct": "gain %", "lower_pct": "lower %", "upper_pct": "upper %",
                           "control_mean": "control mean"})]
+
+
+@dataclass
+class LevelIntervals:
+    """What figures.multcompare_intervals draws of one factor: `means` (group, the factor's
+    column, mean, low, high), the model's `comparisons` (group1, group2, significant), its
+    `ctype`."""
+
+    means: pd.DataFrame
+    comparisons: pd.DataFrame
+    ctype: str
+
+
+def level_intervals(analysed) -> dict[str, LevelIntervals]:
+    """factor → its comparison intervals, for the factors whose model gives them
+    (analysis.intervals: not ART's ranks, not comparisons with a control only)."""
+    found = {}
+    for factor, comparison in analysed.comparisons.items():
+        means = analysed.means.get(factor)
+        if means is None:
+            continue
+        bounds = comparison_intervals(means, comparison.comparisons,
+                                      analysed.fit.comparison_scale)
+        if bounds is not None:
+            frame = bounds.assign(**{factor: means[factor].astype(str).to_numpy()})
+            found[factor] = LevelIntervals(frame, comparison.comparisons, comparison.ctype)
+    return found
+
+
+def comparison_block(analysed, goal) -> Figure | None:
+    """The comparison-interval chart of a model other than anovan (None where it has none)."""
+    found = level_intervals(analysed)
+    if not found:
+        return None
+    chart = figures.multcompare_intervals(found, analysed.response, goal)
+    return Figure(style.to_png(chart), "Comparison intervals of the marginal means on the "
+                  "response scale, from the model's own pairwise comparisons: intervals that do "
+                  "not overlap differ significantly (exactly when every pair's standard error "
+                  "is the same); dark grey levels are tied with the best.",
+                  f"multiple comparison of {analysed.response}")
 
 
 def main_effects_block(analysed, alpha: float) -> Figure:

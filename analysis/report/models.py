@@ -9,7 +9,8 @@ from doe.core.responses import RESPONSES
 
 from .document import Paragraph, Section
 from .formatting import p_value, table
-from .model_figures import gain_blocks, main_effects_block
+from .compare import goal_of
+from .model_figures import comparison_block, gain_blocks, main_effects_block
 
 DDF_WORDS = {"satterthwaite": "Satterthwaite", "kenward-roger": "Kenward–Roger"}
 GENERALISE = "Conclusions about methods now generalise to new sets."
@@ -81,10 +82,12 @@ def _art_blocks(analysed, alpha: float) -> list:
 BLOCKS = {"binomial": _binomial_blocks, "mixed": _mixed_blocks, "art": _art_blocks}
 
 
-def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full") -> Section:
+def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full",
+                  goals: dict | None = None) -> Section:
     """The subsection of a response fitted by a model other than anovan, or a constant one;
-    the main-effects figure but at `detail` "brief", the gain chart only at "full"
-    (analysis.report.response.DETAILS)."""
+    the main-effects and comparison-interval figures but at `detail` "brief", the gain chart
+    only at "full" (analysis.report.response.DETAILS); `goals`: the selection's, for which
+    level is best."""
     response = analysed.response
     section = Section(response, anchor=anchor)
     meaning = RESPONSES.get(response)
@@ -94,6 +97,7 @@ def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full") 
         return section.add(Paragraph(analysed.constant, "note"))
     section.add(*BLOCKS[analysed.kind](analysed, alpha))
     if detail != "brief":
-        section.add(main_effects_block(analysed, alpha))
+        section.add(main_effects_block(analysed, alpha),
+                    comparison_block(analysed, goal_of(response, goals or {})))
     return section.add(*gain_blocks(analysed, alpha, figure=detail == "full"))
 
