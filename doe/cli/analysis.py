@@ -8,7 +8,6 @@ from pathlib import Path
 import click
 
 from ..core.errors import DoeError
-from . import model_output
 
 
 class ManyValues(click.Option):
@@ -66,6 +65,8 @@ def _model_arg(text: str):
 
 
 def _screening_text(screening) -> list[str]:
+    from . import model_output
+
     lenth = screening.lenth
     return ["Effects of the two-level design (Lenth 1989: PSE "
             f"{lenth.pse:.6g}, ME {lenth.me:.6g}, SME {lenth.sme:.6g} on {lenth.df:.4g} df, "
@@ -250,6 +251,8 @@ def anova(data, response, factors, model, orders, as_json, family, trials, rando
     effect sizes); with --family binomial --trials N an analysis of deviance, with --random SET
     a linear mixed model, with --family art the aligned rank transform. An unreplicated
     two-level table also gets its effects with Lenth's PSE. JSON: see doe.cli.model_output."""
+    from . import model_output  # the statistics engine: imported by the commands that use it
+
     options = Options(family, trials, random, random_interactions, model, sstype, orders,
                       factors, ddf)
     fit, _, table = _fit(data, response, factors, options)
@@ -284,6 +287,8 @@ def multcompare(data, response, factors, model, orders, as_json, family, trials,
     of that model (odds ratios for binomial, Satterthwaite df for mixed, ART-C contrasts for
     art), adjusted by --ctype for every model."""
     from analysis.models import blank_comparison
+
+    from . import model_output
 
     options = Options(family, trials, random, random_interactions, model, None, orders,
                       factors, ddf)
