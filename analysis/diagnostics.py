@@ -99,7 +99,8 @@ def boxcox_suggestion(result: AnovaResult) -> dict:
     best = optimize.minimize_scalar(lambda v: -loglik(v), bounds=(-3, 3), method="bounded")
     lam, top = float(best.x), -float(best.fun)
     grid = np.linspace(-3, 3, 241)
-    inside = grid[[top - loglik(g) <= stats.chi2.ppf(0.95, 1) / 2 for g in grid]]
+    cutoff = stats.chi2.ppf(0.95, 1) / 2  # once: scipy's ppf costs more than a loglik
+    inside = grid[[top - loglik(g) <= cutoff for g in grid]]
     ci = [float(inside.min()), float(inside.max())] if len(inside) else [lam, lam]
     nice = min(_NICE_LAMBDAS, key=lambda v: abs(v - lam))
     return {"applicable": True, "lambda": lam, "ci": ci, "suggested": nice,
