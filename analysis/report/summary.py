@@ -105,7 +105,7 @@ def _influence(analysed, alpha: float) -> list[tuple[str, float, str]]:
         rows = [(r.source, float(r.statistic), f"{r.source} F {r.statistic:.3g}")
                 for r in tests.itertuples()]
     p = dict(zip(tests["source"], tests["p"]))
-    rows = [(f, v if np.isfinite(v) else -np.inf, text + _star(p.get(f), alpha))
+    rows = [(f, v, text + _star(p.get(f), alpha)) if np.isfinite(v) else (f, -np.inf, text)
             for f, v, text in rows]
     return sorted(rows, key=lambda row: -row[1])
 
@@ -145,19 +145,30 @@ def _influence_table(key: AnalysisOutcome) -> Table | None:
         return None
     ranked = {response: _influence(analysed, key.spec.alpha)
               for response, analysed in fitted.items()}
-    width = max(len(r) for r in ranked.values())
-    rows = [[response, fitted[response].kind,
-             *(text for _, _, text in ranked[response]), *[""] * (width - len(ranked[response]))]
-            for response in ranked]
+    shown = min(SHOWN_RANKS, max(len(r) for r in ranked.values()))
+    more = any(len(r) > shown for r in ranked.values())
+    kinds = {a.kind for a in fitted.values()}
+    rows = []
+    for response, entries in ranked.items():
+        cells = [text for _, _, text in entries[:shown]] + [""] * (shown - len(entries[:shown]))
+        rows.append([response, *([fitted[response].kind] if len(kinds) > 1 else []), *cells,
+                     *([", ".join(f for f, _, _ in entries[shown:])] if more else [])])
     shares = [f"{r}: {_variance_share(a)}" for r, a in fitted.items() if _variance_share(a)]
-    return Table(["response", "model", *(ORDINALS[i] if i < len(ORDINALS) else f"{i + 1}th"
-                                         for i in range(width))], rows,
-                 f"Factors ranked by influence per response, analysis '{key.spec.name}' "
-                 "(anovan: partial η² with its 90 % interval; binomial: likelihood-ratio χ² "
-                 "and its share; mixed and ART: F); * significant at alpha = "
-                 f"{key.spec.alpha}." + (" Random blocks' share of the variance — "
+    columns = ["response", *(["model"] if len(kinds) > 1 else []),
+               *(ORDINALS[i] if i < len(ORDINALS) else f"{i + 1}th" for i in range(shown)),
+               *(["then"] if more else [])]
+    return Table(columns, rows,
+                 f"Factors ranked by influence per response, analysis '{key.spec.name}' ("
+                 + "; ".join(f"{kind}: {MEASURES[kind]}" for kind in sorted(kinds))
+                 + f"); * significant at alpha = {key.spec.alpha}." + (" Random blocks' share of the variance — "
                                          + "; ".join(shares) + "." if shares else ""),
                  link=_anchor(key.number))
+
+
+SHOWN_RANKS = 4  # factors with their effect size; the others are named in order
+MEASURES = {"anovan": "partial η² with its 90 % interval",
+            "binomial": "likelihood-ratio χ² and its share of the main effects' χ²",
+            "mixed": "F", "art": "F of the aligned ranks"}
 
 
 ORDINALS = ("1st", "2nd", "3rd")
@@ -166,40 +177,53 @@ ORDINALS = ("1st", "2nd", "3rd")
 # ---- gains ------------------------------------------------------------------------------------
 
 def _unit(response: str) -> str:
-    """The unit after a difference: a difference of percentages is in percentage points."""
+    """The unit of a difference: a difference of percentages is in percentage points."""
     info = response_info(response)
     if info is None or info.unit in ("", "1"):
         return ""
-    return " points" if info.unit == "%" else f" {info.unit}"
+    return "points" if info.unit == "%" else info.unit
 
 
-def _gain_cell(gains: pd.DataFrame, chosen: str | None, response: str) -> str:
-    if gains is None or gains.empty or chosen is None:
-        return ""
-    control = str(gains["control"].iloc[0])
-    if chosen == control:
-        return f"{chosen} is the baseline"
-    row = gains[gains["level"].astype(str) == chosen]
-    if row.empty:
-        return ""
+def _control(analysed: dict, factor: str) -> str | None:
+    """The factor's control level in the key analysis' gains (the same for every response)."""
+    for a in analysed.values():
+        gains = a.gains.get(factor)
+        if gains is not None and len(gains):
+            return str(gains["control"].iloc[0])
+    return None
+
+
+def _gain_cell(gains: pd.DataFrame | None, chosen: str) -> str:
+    """"+18.7 (+33 %)": the chosen level's marginal mean less the control's, and in percent."""
+    row = gains[gains["level"].astype(str) == chosen] if gains is not None else None
+    if row is None or row.empty:
+        return "–"
     row = row.iloc[0]
     change = row["mean"] - row["control_mean"]
+    if not np.isfinite(change):
+        return "not estimable"
     percent = "" if not np.isfinite(row["gain_pct"]) else f" ({row['gain_pct']:+.0f} %)"
-    return f"{chosen} vs {control}: {change:+.3g}{_unit(response)}{percent}"
+    return f"{change:+.3g}{percent}"
 
 
 def _gains_table(key: AnalysisOutcome, best: Best) -> Table | None:
     fitted = _analysed(key)
     if not fitted or not best.configuration:
         return None
-    factors = [f for f in best.configuration if any(f in a.gains for a in fitted.values())]
-    if not factors:
+    controls = {f: _control(fitted, f) for f in best.configuration}
+    # a factor chosen at its baseline gains nothing: named in the caption, not given a column
+    moved = [f for f, c in controls.items() if c is not None and best.configuration[f] != c]
+    kept = [f"{f} = {best.configuration[f]}" for f, c in controls.items()
+            if c is not None and f not in moved]
+    if not moved:
         return None
-    rows = [[response, *(_gain_cell(analysed.gains.get(f), best.configuration[f], response)
-                         for f in factors)] for response, analysed in fitted.items()]
-    return Table(["response", *factors], rows,
-                 "Gain of the chosen levels over the baseline (control) levels: difference of "
-                 "the marginal means in the response's unit, and in percent of the baseline.",
+    rows = [[f"{response} ({_unit(response)})" if _unit(response) else response,
+             *(_gain_cell(analysed.gains.get(f), best.configuration[f]) for f in moved)]
+            for response, analysed in fitted.items()]
+    return Table(["response", *(f"{f}: {best.configuration[f]} vs {controls[f]}" for f in moved)],
+                 rows, "Gain of the chosen levels over the baseline (control) levels: difference "
+                 "of the marginal means in the response's unit, and in percent of the baseline."
+                 + (f" Chosen at their baseline: {', '.join(kept)}." if kept else ""),
                  link=_anchor(key.number))
 
 

@@ -33,29 +33,35 @@ def test_summary_opens_with_the_recommended_configuration(built):
     assert built.best.configuration == {"EN": "CLAHE", "PYR": "1"}
 
 
+def _summary_table(built, first_header: str) -> Table:
+    return next(b for b in built.document.summary.blocks
+                if isinstance(b, Table) and len(b.columns) > 1 and b.columns[1] == first_header)
+
+
 def test_factors_ranked_by_partial_eta_squared(built):
-    ranking = next(b for b in built.document.summary.blocks
-                   if isinstance(b, Table) and b.columns[:2] == ["response", "model"])
+    ranking = _summary_table(built, "1st")
+    assert "analysis 'main' (anovan: partial η² with its 90 % interval)" in ranking.caption
     anova = _section(built.document, "Analysis 1: main").children[0].blocks
     table = next(b for b in anova if isinstance(b, Table) and "partial η²" in b.columns)
     column = table.columns.index("partial η²")
     eta = {row[0]: float(row[column]) for row in table.rows if row[0] in FACTORS}
     row = next(r for r in ranking.rows if r[0] == "pct_matched")
-    ranked = [cell.split()[0] for cell in row[2:] if cell]
+    ranked = [cell.split()[0] for cell in row[1:] if cell]
     assert ranked == sorted(eta, key=eta.get, reverse=True)
-    assert row[2].startswith(f"{ranked[0]} {eta[ranked[0]]:.2f} (")
+    assert row[1].startswith(f"{ranked[0]} {eta[ranked[0]]:.2f} (")
 
 
 def test_gain_of_the_chosen_level_is_the_difference_of_marginal_means(built):
-    gains = next(b for b in built.document.summary.blocks
-                 if isinstance(b, Table) and b.columns[0] == "response" and "EN" in b.columns)
-    row = next(r for r in gains.rows if r[0] == "pct_matched")
+    gains = _summary_table(built, "EN: CLAHE vs OR")
+    assert gains.columns == ["response", "EN: CLAHE vs OR"]  # PYR is chosen at its baseline
+    assert "Chosen at their baseline: PYR = 1." in gains.caption
+    row = next(r for r in gains.rows if r[0] == "pct_matched (points)")
     result = built.tables["01_main_means"]
     means = result[(result["response"] == "pct_matched") & (result["factor"] == "EN")]
     by_level = dict(zip(means["level"].astype(str), means["mean"]))
     change = by_level["CLAHE"] - by_level["OR"]
-    assert row[1].startswith(f"CLAHE vs OR: {change:+.3g} points (")
-    assert row[2] == "1 is the baseline"
+    percent = 100 * change / by_level["OR"]
+    assert row[1] == f"{change:+.3g} ({percent:+.0f} %)"
 
 
 def test_summary_figure_reuses_the_key_responses_png(built):
