@@ -5,7 +5,10 @@ is summarised by its effects: for every main effect and interaction, the mean re
 "+" end of its ±1 contrast column minus the mean at the "−" end. Without replicates there is no
 error term to test them against, so the effects are judged against each other with Lenth's
 (1989) pseudo standard error, the margin of error (ME) and the simultaneous margin of error
-(SME), and drawn on a half-normal or Pareto chart (`analysis.report.effects_figures`).
+(SME), and drawn on a half-normal or Pareto chart (`analysis.report.effects_figures`). With
+replicates, each effect is standardised by its standard error from the pure-error mean square
+(`standardized_effects`: the t of its coefficient, as Minitab's "Pareto chart of the
+standardized effects" and its reference line t_{1−α/2, df}).
 
 Written by hand because no library here does it: statsmodels and scipy have no Lenth PSE, no
 alias table of a fractional factorial and no half-normal effect plot. The formulas follow R's
@@ -220,4 +223,50 @@ def screening(df: pd.DataFrame, response: str, factors: list[str], alpha: float 
     return Screening(response=response, effects=table, lenth=result)
 
 
-__all__ = ["Lenth", "Screening", "half_normal_scores", "lenth", "screening", "two_level_effects"]
+@dataclass(frozen=True)
+class Standardized:
+    """Effects of a replicated two-level design judged against the pure error.
+
+    `effects` has columns term, effect, abs_effect, order, aliases, t (effect / se), p (two-sided,
+    on `df`) and active (|t| > critical), in term order; `mse` and `df` are the pure-error mean
+    square and its degrees of freedom (runs − distinct runs), `se` every effect's standard
+    error 2·√(MSE / N), `critical` t_{1−α/2, df}."""
+
+    response: str
+    effects: pd.DataFrame
+    mse: float
+    df: int
+    se: float
+    critical: float
+    alpha: float
+
+
+def standardized_effects(df: pd.DataFrame, response: str, factors: list[str],
+                         alpha: float = 0.05, levels: dict[str, list] | None = None
+                         ) -> Standardized:
+    """`two_level_effects` of a replicated design, each with its t and p against the pure
+    error: an effect is mean(+) − mean(−) over N/2 runs each, so its variance is 4σ²/N, and
+    σ² is estimated by the within-run-combination mean square. Raises AnalysisError without
+    replicates (then Lenth's method, `screening`, applies) or for an unbalanced design."""
+    table = two_level_effects(df, response, factors, levels=levels)
+    data = df.dropna(subset=[response])
+    cells = data.groupby([data[f].astype(str) for f in factors], observed=True)[response]
+    sizes = cells.size()
+    n, pure_df = len(data), int(len(data) - len(sizes))
+    if pure_df < 1:
+        raise AnalysisError("no replicated runs: there is no pure error to standardise the "
+                            "effects by (Lenth's method judges them instead)")
+    if sizes.nunique() != 1:
+        raise AnalysisError("the runs are not replicated equally often: the effects do not share "
+                            "one standard error")
+    mse = float(((data[response] - cells.transform("mean")) ** 2).sum()) / pure_df
+    se = 2 * np.sqrt(mse / n)
+    t = table["effect"].to_numpy(float) / se
+    critical = float(stats.t.ppf(1 - alpha / 2, pure_df))
+    table = table.assign(t=t, p=2 * stats.t.sf(np.abs(t), pure_df), active=np.abs(t) > critical)
+    return Standardized(response=response, effects=table, mse=mse, df=pure_df, se=float(se),
+                        critical=critical, alpha=float(alpha))
+
+
+__all__ = ["Lenth", "Screening", "Standardized", "half_normal_scores", "lenth", "screening",
+           "standardized_effects", "two_level_effects"]

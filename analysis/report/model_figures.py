@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..effects import screening
+from ..effects import screening, standardized_effects
 from ..errors import AnalysisError
 from ..intervals import comparison_intervals
 from . import figures, style
@@ -139,20 +139,32 @@ def main_effects_block(analysed, alpha: float) -> Figure:
                   f"main effects on {analysed.response}")
 
 
+def _two_level(rows: pd.DataFrame, factors: list[str]) -> bool:
+    return all(rows[f].nunique() == 2 for f in factors)
+
+
 def screening_blocks(rows: pd.DataFrame, analysed, levels: dict | None) -> list:
-    """Pareto chart and half-normal plot when the fit left no error df and the design is a
-    regular two-level one (Lenth's PSE judges the effects); nothing otherwise."""
+    """Pareto chart and half-normal plot of a regular two-level design's effects: judged by
+    Lenth's PSE when the fit left no error df, standardised by the pure error when the runs
+    are replicated; nothing for other designs."""
     fit = analysed.fit
-    if fit.kind != "anovan" or fit.df_error > 0 or analysed.constant:
+    if fit.kind != "anovan" or analysed.constant or not _two_level(rows, list(fit.factors)):
         return []
     try:
-        result = screening(rows, analysed.response, list(fit.factors), levels=levels)
+        if fit.df_error > 0:
+            result = standardized_effects(rows, analysed.response, list(fit.factors),
+                                          levels=levels)
+            caption = (f"Effects standardised by the pure error (MSE {result.mse:.4g} on "
+                       f"{result.df} df, SE of an effect {result.se:.4g}): bars beyond "
+                       f"t = {result.critical:.4g} are dark.")
+        else:
+            result = screening(rows, analysed.response, list(fit.factors), levels=levels)
+            lenth = result.lenth
+            caption = (f"Lenth's PSE {lenth.pse:.4g}, margin of error {lenth.me:.4g}, "
+                       f"simultaneous margin {lenth.sme:.4g} ({lenth.df:.3g} df): effects "
+                       "beyond the margin are dark.")
     except AnalysisError as error:
-        return [Paragraph(f"No effect screening: {error}.", "note")]
-    lenth = result.lenth
-    caption = (f"Lenth's PSE {lenth.pse:.4g}, margin of error {lenth.me:.4g}, simultaneous "
-               f"margin {lenth.sme:.4g} ({lenth.df:.3g} df): effects beyond the margin are "
-               "dark.")
+        return [Paragraph(f"No effect screening: {error}.", "note")] if fit.df_error == 0 else []
     return [Figure(style.to_png(pareto_chart(result)), "Pareto chart of the effects. " + caption,
                    f"Pareto chart of {analysed.response}"),
             Figure(style.to_png(half_normal_plot(result)), "Half-normal plot of the effects: "

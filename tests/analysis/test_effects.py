@@ -221,3 +221,54 @@ def test_the_report_draws_pareto_and_half_normal_for_a_saturated_two_level_fit()
         blocks = screening_blocks(df, result.results["rate"], None)
         assert [b.alt for b in blocks] == expected
         assert all(b.png.startswith(b"\x89PNG") for b in blocks)
+
+
+# Montgomery & Runger Example 14-4, Table 14-18 (data/SOURCES.md): effect, T
+ROUGHNESS = {"feed": (3.375, 4.32), "depth": (1.625, 2.08), "angle": (0.875, 1.12),
+             "feed*depth": (1.375, 1.76), "feed*angle": (0.125, 0.16),
+             "depth*angle": (-0.625, -0.80), "feed*depth*angle": (1.125, 1.44)}
+
+
+def test_replicated_effects_standardised_as_minitab_prints(ref):
+    from analysis.effects import standardized_effects
+
+    result = standardized_effects(ref("roughness.csv"), "roughness", ["feed", "depth", "angle"])
+    assert result.df == 8 and result.mse == pytest.approx(2.4375)
+    assert result.se / 2 == pytest.approx(0.3903, abs=5e-5)  # Minitab's "StDev Coef"
+    table = result.effects.set_index("term")
+    for term, (effect, t) in ROUGHNESS.items():
+        assert table.at[term, "effect"] == pytest.approx(effect)
+        assert table.at[term, "t"] == pytest.approx(t, abs=0.005)
+    assert table.at["feed", "p"] == pytest.approx(0.003, abs=5e-4)
+    assert table.at["depth", "p"] == pytest.approx(0.071, abs=5e-4)
+    assert table.index[table["active"]].tolist() == ["feed"]  # |t| > t(0.975, 8) = 2.306
+
+
+def test_unreplicated_or_unequally_replicated_runs_cannot_be_standardised(ref):
+    from analysis.effects import standardized_effects
+
+    once = ref("roughness.csv").iloc[::2]
+    with pytest.raises(AnalysisError, match="no replicated runs"):
+        standardized_effects(once, "roughness", ["feed", "depth", "angle"])
+    uneven = pd.concat([ref("roughness.csv"), ref("roughness.csv").iloc[:2]])
+    with pytest.raises(AnalysisError, match="not balanced"):
+        standardized_effects(uneven, "roughness", ["feed", "depth", "angle"])
+
+
+def test_the_report_standardises_a_replicated_two_level_fit(ref):
+    from analysis.report.effects_figures import judged
+    from analysis.report.model_figures import screening_blocks
+    from analysis.study import run_analysis
+
+    df = ref("roughness.csv")
+    result = run_analysis(df, factors=["feed", "depth", "angle"], responses=["roughness"],
+                          model="full")
+    blocks = screening_blocks(df, result.results["roughness"], None)
+    assert [b.alt for b in blocks] == ["Pareto chart of roughness",
+                                       "half-normal plot of roughness"]
+    assert "MSE 2.438 on 8 df" in blocks[0].caption and "t = 2.306" in blocks[0].caption
+    from analysis.effects import standardized_effects
+
+    chart = judged(standardized_effects(df, "roughness", ["feed", "depth", "angle"]))
+    assert chart.table["value"].max() == pytest.approx(4.32, abs=0.005)
+    assert chart.slope == pytest.approx(2 * 0.3903, abs=1e-4)
