@@ -56,9 +56,7 @@ def _choice_lines(best: Best, key: AnalysisOutcome | None) -> list[Paragraph]:
         return [Paragraph(f"No configuration can be recommended yet: {best.error}.", "note",
                           link="best")]
     chosen = ", ".join(f"{f} = {lv}" for f, lv in best.configuration.items())
-    goals = ", ".join(f"{r} ({g.get('goal')}" + (f", weight {g['weight']:g}" if g.get("weight", 1)
-                                                 != 1 else "") + ")"
-                      for r, g in best.goals.items())
+    goals = ", ".join(_goal_text(r, g) for r, g in best.goals.items())
     where = f" of analysis '{key.spec.name}'" if key else ""
     lines = [Paragraph(f"Recommended: {chosen}.", "lead", link="best"),
              Paragraph(f"Why: the highest mean desirability over the goals {goals}, on the "
@@ -67,11 +65,17 @@ def _choice_lines(best: Best, key: AnalysisOutcome | None) -> list[Paragraph]:
     ties = [f"{f}: {', '.join(d.tied_with_best)}" for f, d in best.factors.items()
             if len(d.tied_with_best) > 1]
     lines.append(Paragraph("Ties: " + ("; ".join(ties) + " are not told apart from the best "
-                                       "level" if ties else "every chosen level is "
-                                       "significantly better than the others") + ".",
+                                       "level" if ties else "each factor's best level is "
+                                       "significantly better than its other levels") + ".",
                            link="best"))
     lines.append(Paragraph(_cost_line(best), link="best"))
     return lines
+
+
+def _goal_text(response: str, goal: dict) -> str:
+    """"pct_oriented (max, weight 2)"; the weight only where it is not 1."""
+    weight = goal.get("weight", 1)
+    return f"{response} ({goal.get('goal')}" + (f", weight {weight:g})" if weight != 1 else ")")
 
 
 def _cost_line(best: Best) -> str:
