@@ -86,3 +86,19 @@ def test_html_summary_renders_in_chromium(reference):
     assert (dark_rows[:400] > 0.6).any(), "no summary frame near the top of the page"
     page = reference["html"].read_text()
     assert page.index('id="summary"') < page.index("<nav")
+
+
+def test_a_link_into_the_appendix_opens_its_folded_section(reference):
+    """The appendix is folded without any script: the browser opens the <details> that holds
+    the section a link points to (here the contents' link to analysis 3, set s2)."""
+    if BROWSER is None:
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        dom = subprocess.run([BROWSER, "--headless", "--no-sandbox", "--disable-gpu",
+                              f"--user-data-dir={profile}", "--dump-dom",
+                              reference["html"].as_uri() + "#analysis-3"],
+                             capture_output=True, text=True, timeout=180).stdout
+    folds = dom.split("<details")[1:]
+    opened = [fold for fold in folds if fold.startswith(' open=""')]
+    assert len(folds) == 7 and len(opened) == 1
+    assert "Analysis 3: set-s2" in opened[0].split("</summary>")[0]
