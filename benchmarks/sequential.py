@@ -2,11 +2,12 @@
 answer as the oracle.
 
     python benchmarks/sequential.py [--study studies/baiae.yaml] [--start 70] [--step 28]
-                                    [--budget N] [--stable 2] [--model linear] [--generated]
+                                    [--budget N] [--stable 2] [--start-model linear]
+                                    [--model linear] [--generated]
 
-Round 0 runs a D-optimal start of `--start` runs (`design: {type: optimal}`), each later round
-adds `--step` D-optimal runs given those already made (`doe augment`'s choice, in whole blocks
-of the SET factor); after each round the study's selection picks the best configuration from
+Round 0 runs a D-optimal start of `--start` runs for `--start-model` (`design: {type:
+optimal}`), each later round adds `--step` runs D-optimal for `--model` given those already made
+(`doe augment`'s choice, in whole blocks of the SET factor); after each round the study's selection picks the best configuration from
 the runs made so far. It stops when the configuration and every factor's tie set have not
 changed for `--stable` rounds, or at the budget (default: the grid). Every run is looked up in
 the finished study's results by its run id (a cell's id does not depend on the design that
@@ -33,6 +34,7 @@ from analysis.report import from_study  # noqa: E402
 from analysis.report.best import choose  # noqa: E402
 from analysis.report.status import finished_rows  # noqa: E402
 from doe.core.grid import design_cells, expand  # noqa: E402
+from doe.core.errors import DoeError  # noqa: E402
 from doe.core.schema import DesignSpec  # noqa: E402
 from doe.core.study import load_study  # noqa: E402
 from doe.design.cells import augment_cells  # noqa: E402
@@ -64,11 +66,12 @@ def _with_design(study, design: DesignSpec, augment: list[dict]):
     return dataclasses.replace(study, spec=spec)
 
 
-def replay(study, table, *, start: int, step: int, budget: int, stable: int, model):
+def replay(study, table, *, start: int, step: int, budget: int, stable: int, start_model,
+           model):
     """The rounds of a sequential design over `study` whose results are `table` (the full
     grid's); returns the list of Round."""
     by_id = table.set_index("run_id")
-    design = DesignSpec(type="optimal", runs=start, model=model)
+    design = DesignSpec(type="optimal", runs=start, model=start_model)
     current = _with_design(study, design, [])
     rounds: list[Round] = []
     while True:
@@ -96,6 +99,10 @@ def _text(answer: tuple) -> str:
     return f"{chosen} ({tied})"
 
 
+def _model(text: str):
+    return int(text) if text.isdigit() else text
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", type=Path, default=ROOT / "studies" / "baiae.yaml")
@@ -103,7 +110,8 @@ def main() -> int:
     parser.add_argument("--step", type=int, default=28)
     parser.add_argument("--budget", type=int, default=None)
     parser.add_argument("--stable", type=int, default=2)
-    parser.add_argument("--model", default="linear")
+    parser.add_argument("--start-model", default="linear", help="the start design's model")
+    parser.add_argument("--model", default="linear", help="the augmentation rounds' model")
     parser.add_argument("--generated", action="store_true",
                         help="replay generated results instead of the study's own")
     args = parser.parse_args()
@@ -121,8 +129,13 @@ def main() -> int:
     grid = len(design_cells(study))
     started = time.perf_counter()
     oracle = _answer(from_study(study, table), table)
-    rounds = replay(study, table, start=args.start, step=args.step,
-                    budget=args.budget or grid, stable=args.stable, model=args.model)
+    try:
+        rounds = replay(study, table, start=args.start, step=args.step,
+                        budget=args.budget or grid, stable=args.stable,
+                        start_model=_model(args.start_model), model=_model(args.model))
+    except (DoeError, ValueError) as error:  # a DesignError is a ValueError
+        print(f"error: {error}")
+        return 2
     print(f"{study.name}: {grid} runs in the grid ({'generated' if args.generated else 'its own'} "
           f"results); full grid chooses {_text(oracle)}")
     for i, r in enumerate(rounds):
