@@ -3,11 +3,12 @@ answer as the oracle.
 
     python benchmarks/sequential.py [--study studies/baiae.yaml] [--start 70] [--step 28]
                                     [--budget N] [--stable 2] [--start-model linear]
-                                    [--model linear] [--generated]
+                                    [--model linear] [--focus all|tied] [--generated]
 
 Round 0 runs a D-optimal start of `--start` runs for `--start-model` (`design: {type:
 optimal}`), each later round adds `--step` runs D-optimal for `--model` given those already made
-(`doe augment`'s choice, in whole blocks of the SET factor); after each round the study's selection picks the best configuration from
+(`doe augment`'s choice, in whole blocks of the SET factor; `--focus tied`: only among the cells
+whose levels are all still tied with the best); after each round the study's selection picks the best configuration from
 the runs made so far. It stops when the configuration and every factor's tie set have not
 changed for `--stable` rounds, or at the budget (default: the grid). Every run is looked up in
 the finished study's results by its run id (a cell's id does not depend on the design that
@@ -66,8 +67,25 @@ def _with_design(study, design: DesignSpec, augment: list[dict]):
     return dataclasses.replace(study, spec=spec)
 
 
+def _undecided(round_: Round):
+    """A test of a cell: every chosen factor at a level still tied with the best."""
+    allowed = {f: set(tied) for f, tied in round_.ties}
+    return lambda cell: all(str(cell[f]) in levels for f, levels in allowed.items() if f in cell)
+
+
+def _augment(current, step: int, model, round_: Round, focus: str) -> list[dict]:
+    """The round's new cells: D-optimal among all candidates, or (focus "tied") among those
+    whose levels are still tied with the best — all candidates when too few of those are left."""
+    if focus == "tied":
+        try:
+            return augment_cells(current, step, model=model, among=_undecided(round_))
+        except ValueError:  # a DesignError: too few undecided cells left
+            pass
+    return augment_cells(current, step, model=model)
+
+
 def replay(study, table, *, start: int, step: int, budget: int, stable: int, start_model,
-           model):
+           model, focus: str = "all"):
     """The rounds of a sequential design over `study` whose results are `table` (the full
     grid's); returns the list of Round."""
     by_id = table.set_index("run_id")
@@ -82,7 +100,7 @@ def replay(study, table, *, start: int, step: int, budget: int, stable: int, sta
         settled = len(rounds) > stable and len({r.answer() for r in rounds[-stable - 1:]}) == 1
         if settled or len(ids) + step > budget:
             return rounds
-        added = augment_cells(current, step, model=model)
+        added = _augment(current, step, model, rounds[-1], focus)
         current = _with_design(current, design, list(current.spec.augment) + added)
 
 
@@ -112,6 +130,8 @@ def main() -> int:
     parser.add_argument("--stable", type=int, default=2)
     parser.add_argument("--start-model", default="linear", help="the start design's model")
     parser.add_argument("--model", default="linear", help="the augmentation rounds' model")
+    parser.add_argument("--focus", choices=["all", "tied"], default="all",
+                        help="rounds draw from every cell, or from the levels still tied")
     parser.add_argument("--generated", action="store_true",
                         help="replay generated results instead of the study's own")
     args = parser.parse_args()
@@ -132,7 +152,8 @@ def main() -> int:
     try:
         rounds = replay(study, table, start=args.start, step=args.step,
                         budget=args.budget or grid, stable=args.stable,
-                        start_model=_model(args.start_model), model=_model(args.model))
+                        start_model=_model(args.start_model), model=_model(args.model),
+                        focus=args.focus)
     except (DoeError, ValueError) as error:  # a DesignError is a ValueError
         print(f"error: {error}")
         return 2

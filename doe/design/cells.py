@@ -256,12 +256,14 @@ def _moved_note(study, candidates: list[Cell], block: str | None) -> list[str]:
             f"method parameter, for instance, is pinned for the other methods)."] if moved else []
 
 
-def augment_cells(study, runs: int | None, model=None, foldover: bool = False) -> list[Cell]:
+def augment_cells(study, runs: int | None, model=None, foldover: bool = False,
+                  among=None) -> list[Cell]:
     """Cells to add to the study's current design: `runs` D-optimal ones given the cells already
     in it (none of which is repeated or dropped), or the full foldover of a two-level design
     (every factor switched to its other level). With a SET factor the cells are added in
     whole blocks (`runs` // b new cells over the other factors, each in every block), so the
-    sets stay balanced."""
+    sets stay balanced. `among`: a test a candidate cell must pass (a sequential design's
+    rounds draw only from the levels still undecided)."""
     current = design_cells(study)
     taken = {tuple(cell.items()) for cell in current}
     candidates = [c for c in iter_cells(study) if tuple(c.items()) not in taken]
@@ -269,11 +271,14 @@ def augment_cells(study, runs: int | None, model=None, foldover: bool = False) -
         return _foldover_cells(study, current, taken)
     if not candidates:
         raise DesignError("every candidate cell is already in the design: nothing to add")
+    candidates = [c for c in candidates if among is None or among(c)]
+    if not candidates:
+        raise DesignError("no cell outside the design is left at the levels asked for")
     model = design_model(study.spec.design) if model is None else model
     factors = model_factors(study)
     block = block_factor(study, factors)
     if block is not None:
-        return _blocked_augment(study, current, taken, runs, model, block)
+        return _blocked_augment(study, current, taken, runs, model, block, among)
     if runs > len(candidates):
         raise DesignError(f"only {len(candidates)} candidate cells are not in the design yet, "
                           f"fewer than the {runs} runs asked for")
@@ -285,7 +290,7 @@ def augment_cells(study, runs: int | None, model=None, foldover: bool = False) -
 
 
 def _blocked_augment(study, current: list[Cell], taken: set, runs: int, model,
-                     block: str) -> list[Cell]:
+                     block: str, among=None) -> list[Cell]:
     """`runs` // b cells added in every one of the b blocks: the D-optimal choice, for the model
     with the block removed from every term, of cells over the other factors that no block
     holds yet, given the design's cells. Each block then gains the same cells, so the blocks
@@ -296,7 +301,8 @@ def _blocked_augment(study, current: list[Cell], taken: set, runs: int, model,
     if per_block < 1:
         raise DesignError(f"cells are added to all {len(levels)} {block} blocks at once, so "
                           f"--runs needs at least {len(levels)}")
-    fresh = _fresh_inner_cells(study, taken, block)
+    fresh = [cell for cell in _fresh_inner_cells(study, taken, block)
+             if among is None or among(cell)]
     if per_block > len(fresh):
         raise DesignError(f"only {len(fresh)} cells can still be added to every {block} block, "
                           f"fewer than the {per_block} per block that {runs} runs ask for")

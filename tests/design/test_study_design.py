@@ -198,6 +198,18 @@ def test_augment_picks_cells_that_raise_the_determinant(tmp_path):
     assert {tuple(c.items()) for c in added} <= {tuple(c.items()) for c in iter_cells(study)}
 
 
+def test_augment_can_be_restricted_to_some_levels(tmp_path):
+    """A sequential design's round adds cells only at the levels still undecided: `among`."""
+    path = _study(tmp_path, BASE + "design: {type: optimal, runs: 20, model: linear}\n")
+    study = load_study(path)
+    undecided = {"ACE", "HIST"}
+    added = augment_cells(study, 6, among=lambda cell: cell["EN"] in undecided)
+    assert len(added) == 6 and {cell["EN"] for cell in added} <= undecided
+    assert {cell["SET"] for cell in added} == {"clean", "sand"}  # whole blocks, as without it
+    with pytest.raises(ValueError, match="left at the levels asked for"):
+        augment_cells(study, 6, among=lambda cell: False)
+
+
 def test_foldover_of_a_resolution_three_fraction(tmp_path):
     path = _study(tmp_path, TWO_LEVEL + "design: {type: fractional, generators: {SET: EN*PYR}}\n")
     assert main(["augment", str(path), "--foldover"]) == 0
