@@ -51,7 +51,16 @@ def _analysed(outcome: AnalysisOutcome):
 
 # ---- the configuration ------------------------------------------------------------------------
 
-def _choice_lines(best: Best, key: AnalysisOutcome | None) -> list[Paragraph]:
+def _design_caveat(design) -> str:
+    """For a design smaller than the grid: ties may come from too few runs, not equal levels."""
+    if design is None or len(design.cells) >= len(design.candidates):
+        return ""
+    return (f" The design runs {len(design.cells)} of the grid's {len(design.candidates)} "
+            "cells, so a tie may mean too few runs rather than equal levels: `doe augment` "
+            "adds runs that can separate them.")
+
+
+def _choice_lines(best: Best, key: AnalysisOutcome | None, design=None) -> list[Paragraph]:
     if not best.configuration:
         return [Paragraph(f"No configuration can be recommended yet: {best.error}.", "note",
                           link="best")]
@@ -66,8 +75,8 @@ def _choice_lines(best: Best, key: AnalysisOutcome | None) -> list[Paragraph]:
             if len(d.tied_with_best) > 1]
     lines.append(Paragraph("Ties: " + ("; ".join(ties) + " are not told apart from the best "
                                        "level" if ties else "each factor's best level is "
-                                       "significantly better than its other levels") + ".",
-                           link="best"))
+                                       "significantly better than its other levels") + "."
+                           + (_design_caveat(design) if ties else ""), link="best"))
     lines.append(Paragraph(_cost_line(best), link="best"))
     return lines
 
@@ -394,7 +403,7 @@ def summary_section(report, best: Best, best_notes: list[str],
     name = key_analysis(report, [a.spec for a in analyses])
     key = next((a for a in analyses if a.spec.name == name), None)
     section = Section("Summary", anchor="summary")
-    section.add(*_choice_lines(best, key))
+    section.add(*_choice_lines(best, key, report.design))
     if key is not None:
         section.add(_influence_table(key), _gains_table(key, best),
                     _main_effects_figure(key, key_response(best, key)))

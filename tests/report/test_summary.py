@@ -109,3 +109,23 @@ def test_no_best_yet_says_why_first():
     built = assemble(make_input(pd.DataFrame(table)), jobs=1)
     lead = built.document.summary.blocks[0]
     assert lead.text.startswith("No configuration can be recommended yet") and lead.kind == "note"
+
+
+def test_ties_in_a_design_smaller_than_the_grid_are_said_to_may_need_runs(tmp_path):
+    """A D-optimal quarter of the reference grid (its results generated for those cells): the
+    levels it cannot separate are named, with the caveat that the design is small."""
+    from pathlib import Path
+
+    from .study_results import study_input
+
+    text = (Path(__file__).resolve().parents[2] / "studies" / "baiae.yaml").read_text()
+    path = tmp_path / "quarter.yaml"
+    path.write_text(text + "design: {type: optimal, runs: 70, model: linear}\n")
+    report = study_input(path)
+    report.analyses = [a for a in report.analyses if a.name == "main"]
+    ties = next(b.text for b in assemble(report, jobs=1).document.summary.blocks
+                if isinstance(b, Paragraph) and b.text.startswith("Ties: "))
+    assert "are not told apart from the best level" in ties
+    assert ties.endswith("The design runs 70 of the grid's 273 cells, so a tie may mean too few "
+                         "runs rather than equal levels: `doe augment` adds runs that can "
+                         "separate them.")
