@@ -247,18 +247,17 @@ def standardized_effects(df: pd.DataFrame, response: str, factors: list[str],
     """`two_level_effects` of a replicated design, each with its t and p against the pure
     error: an effect is mean(+) − mean(−) over N/2 runs each, so its variance is 4σ²/N, and
     σ² is estimated by the within-run-combination mean square. Raises AnalysisError without
-    replicates (then Lenth's method, `screening`, applies) or for an unbalanced design."""
+    replicates (then Lenth's method, `screening`, applies) or, from two_level_effects, for an
+    unbalanced design."""
     table = two_level_effects(df, response, factors, levels=levels)
     data = df.dropna(subset=[response])
+    # two_level_effects has checked that every contrast column is balanced, which in a regular
+    # two-level design means every run combination is replicated equally often
     cells = data.groupby([data[f].astype(str) for f in factors], observed=True)[response]
-    sizes = cells.size()
-    n, pure_df = len(data), int(len(data) - len(sizes))
+    n, pure_df = len(data), int(len(data) - cells.ngroups)
     if pure_df < 1:
         raise AnalysisError("no replicated runs: there is no pure error to standardise the "
                             "effects by (Lenth's method judges them instead)")
-    if sizes.nunique() != 1:
-        raise AnalysisError("the runs are not replicated equally often: the effects do not share "
-                            "one standard error")
     mse = float(((data[response] - cells.transform("mean")) ** 2).sum()) / pure_df
     se = 2 * np.sqrt(mse / n)
     t = table["effect"].to_numpy(float) / se

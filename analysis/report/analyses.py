@@ -15,7 +15,7 @@ from doe.core.responses import response as response_info
 from .document import Paragraph, Section
 from .inputs import ReportInput, table_default_responses
 from .models import model_section
-from .response import response_section, slug
+from .response import analysis_anchor, response_section, slug
 
 
 def _settings(spec, factors, responses, n_rows) -> str:
@@ -80,13 +80,12 @@ def fit_response(report: ReportInput, done: pd.DataFrame, number_: int, spec, re
     if response not in result.results:
         return result, None
     analysed = result.results[response]
+    anchor = analysis_anchor(number_, response)
     if analysed.kind != "anovan" or analysed.constant:
-        anchor = f"analysis-{number_}-{slug(response)}"
         return result, model_section(anchor, analysed, spec.alpha, detail=detail,
                                      goals=report.selection.goals)
     rows = apply_failures(select_rows(done, spec.where, spec.exclude), [response], spec.failed)
-    return result, response_section(f"analysis-{number_}", analysed, rows, spec, report,
-                                    detail=detail)
+    return result, response_section(anchor, analysed, rows, spec, report, detail=detail)
 
 
 def _default_responses(spec, done: pd.DataFrame) -> list[str]:
@@ -123,7 +122,7 @@ def analysis_section(number_: int, spec, report: ReportInput, outcomes: dict, mi
     """The section of one analysis from its per-response outcomes (see `fit_response`); its
     tables go into `tables` under a name made from the analysis name."""
     factors = analysed_factors(spec, report)
-    section = Section(f"Analysis {number_}: {spec.name}", anchor=f"analysis-{number_}")
+    section = Section(f"Analysis {number_}: {spec.name}", anchor=analysis_anchor(number_))
     if spec.description:
         section.add(Paragraph(spec.description))
     section.add(*[Paragraph(f"{r}: no results yet (the column is not in the results table).",
@@ -137,7 +136,7 @@ def analysis_section(number_: int, spec, report: ReportInput, outcomes: dict, mi
     section.add(*[Paragraph(w, "note") for w in general])
     for response, (_, child) in outcomes.items():
         section.children.append(child or _note_only(
-            response, f"analysis-{number_}-{slug(response)}",
+            response, analysis_anchor(number_, response),
             f"{response} is not analysed: " + " ".join(own[response] or ["no result."])))
     _collect_tables(tables, f"{number_:02d}_{slug(spec.name)}", result)
     return section

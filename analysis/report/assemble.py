@@ -48,12 +48,12 @@ def _context(report: ReportInput) -> dict:
             "selection_set": sorted(report.selection.model_fields_set)}
 
 
-def _calls(report: ReportInput, done: pd.DataFrame, specs) -> tuple[list, list, list]:
+def _calls(report: ReportInput, done: pd.DataFrame, specs, details: list[str]
+           ) -> tuple[list, list, list]:
     """The jobs (slowest first, so the cores stay busy), their cache keys, and the
     (analysis, response) pairs of the fits."""
     keys = [(i, r) for i, spec in enumerate(specs) for r in responses_of(spec, done)[0]]
     context = _context(report)
-    key = key_analysis(report, specs)
     calls = [(choose, (report, done))]
     cache_keys = [job_key("choose", context, [s.model_dump(mode="json") for s in specs],
                           frame_digest(done))]
@@ -62,8 +62,7 @@ def _calls(report: ReportInput, done: pd.DataFrame, specs) -> tuple[list, list, 
         spec = specs[i]
         if i not in rows:
             rows[i] = frame_digest(select_rows(done, spec.where, spec.exclude))
-        detail = ("full" if spec.name == key else "brief" if in_appendix(spec, report)
-                  else "standard")
+        detail = details[i]
         calls.append((fit_response, (report, done, i + 1, spec, response, detail)))
         cache_keys.append(job_key("fit", context, i + 1, spec.model_dump(mode="json"),
                                   response, detail, rows[i]))
@@ -72,16 +71,22 @@ def _calls(report: ReportInput, done: pd.DataFrame, specs) -> tuple[list, list, 
     return calls, cache_keys, keys
 
 
-def in_appendix(spec, report: ReportInput) -> bool:
-    """An analysis of one image set (its rows pinned to one level of the set factor), unless
-    the selection uses it: the report's appendix holds these."""
+def _one_set(spec, report: ReportInput) -> bool:
+    """An analysis of one image set: its rows pinned to one level of the set factor."""
     set_factor = report.set_factor
-    if spec.name == key_analysis(report, report.declared_analyses()):
-        return False
     if not set_factor or set_factor in analysed_factors(spec, report) + list(spec.random or []):
         return False
     chosen = (spec.where or {}).get(set_factor)
     return isinstance(chosen, list) and len(chosen) == 1 or isinstance(chosen, (str, int))
+
+
+def details(report: ReportInput, specs) -> list[str]:
+    """Each analysis' figures (analysis.report.response.DETAILS) by its place: "full" for the
+    key analysis, "brief" for one of a single image set (the appendix holds these), else
+    "standard"."""
+    key = key_analysis(report, specs)
+    return ["full" if spec.name == key else "brief" if _one_set(spec, report) else "standard"
+            for spec in specs]
 
 
 def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assembled:
@@ -89,7 +94,8 @@ def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assemb
     tables: dict[str, pd.DataFrame] = {}
     done = finished_rows(report.table)
     specs = report.declared_analyses()
-    calls, cache_keys, keys = _calls(report, done, specs)
+    placed = details(report, specs)
+    calls, cache_keys, keys = _calls(report, done, specs, placed)
     hits = cache.hits if cache is not None else 0
     results = run_cached(calls, cache_keys, jobs, cache)
     reused = (cache.hits - hits) if cache is not None else 0
@@ -103,7 +109,7 @@ def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assemb
         analysed.append(AnalysisOutcome(i + 1, spec, outcomes))
         section = analysis_section(i + 1, spec, report, outcomes, responses_of(spec, done)[1],
                                    tables)
-        (appendix if in_appendix(spec, report) else sections).append(section)
+        (appendix if placed[i] == "brief" else sections).append(section)
     sections.append(surface_section(report))
     sections.append(best_section(best, notes, tables, surface_choice(report, best)))
     if accuracy is not None:

@@ -111,8 +111,8 @@ class ResultCache:
     def prune(self, max_bytes: int = MAX_BYTES) -> None:
         """Delete the least recently used entries until the folder holds at most `max_bytes`."""
         try:
-            entries = sorted((p.stat().st_mtime, p.stat().st_size, p)
-                             for p in self.folder.glob("*.pickle"))
+            entries = sorted((stat.st_mtime, stat.st_size, path) for path, stat in
+                             ((p, p.stat()) for p in self.folder.glob("*.pickle")))
         except OSError:
             return
         total = sum(size for _, size, _ in entries)

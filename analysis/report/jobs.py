@@ -18,6 +18,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 from doe.core.cpus import default_jobs
 
+from .cache import MISSING
+
 
 def _call(job):
     function, args = job
@@ -30,8 +32,6 @@ def run_cached(calls: list[tuple], keys: list[str | None], jobs: int | None = No
     calls whose key it holds and storing the others'; a None key is never cached."""
     if cache is None:
         return run_all(calls, jobs)
-    from .cache import MISSING
-
     results = [cache.get(key) if key is not None else MISSING for key in keys]
     todo = [i for i, result in enumerate(results) if result is MISSING]
     for i, result in zip(todo, run_all([calls[i] for i in todo], jobs)):

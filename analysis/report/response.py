@@ -25,6 +25,11 @@ ANOVA_SHOWN = ["source", "sum_sq", "df", "mean_sq", "F", "p", "sig", "partial_et
                "omega_sq", "singular"]
 
 
+def analysis_anchor(number: int, response: str | None = None) -> str:
+    """The anchor of analysis `number`'s section, or of one response's subsection in it."""
+    return f"analysis-{number}" + (f"-{slug(response)}" if response else "")
+
+
 def slug(text: str) -> str:
     """A file-name-safe form of an analysis name (user text never becomes a path as is)."""
     return re.sub(r"[^A-Za-z0-9_.-]+", "-", text).strip("-.").lower() or "analysis"
@@ -128,12 +133,12 @@ DETAILS = ("full", "standard", "brief")
   report's time and pages."""
 
 
-def response_section(index: str, analysed, rows, spec, report: ReportInput, *,
+def response_section(anchor: str, analysed, rows, spec, report: ReportInput, *,
                      detail: str = "full") -> Section:
     """The subsection of an anovan response, with the figures `detail` asks for (DETAILS)."""
     response, fit = analysed.response, analysed.anova
     goal = goal_of(response, report.selection.goals)
-    section = Section(f"{response}", anchor=f"{index}-{slug(response)}")
+    section = Section(f"{response}", anchor=anchor)
     meaning = RESPONSES.get(response)
     section.add(Paragraph(f"{response}: {meaning}." if meaning else response, "lead"))
     if getattr(spec, "family", "gaussian") != "gaussian":

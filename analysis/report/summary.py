@@ -14,11 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from analysis.study import AnalysisResult
 from doe.core.best import Best
 from doe.core.responses import response as response_info
 
 from .document import Figure, Paragraph, Section, Table
-from .response import slug
+from .response import analysis_anchor
 
 
 @dataclass
@@ -31,10 +32,6 @@ class AnalysisOutcome:
     outcomes: dict
 
 
-def _anchor(number: int, response: str | None = None) -> str:
-    return f"analysis-{number}" + (f"-{slug(response)}" if response else "")
-
-
 def _fraction(value: float) -> str:
     return "–" if value is None or not np.isfinite(value) else f"{value:.2f}"
 
@@ -43,7 +40,7 @@ def _analysed(outcome: AnalysisOutcome):
     """response → ResponseAnalysis of the responses that were fitted (not constant)."""
     fitted = {}
     for response, (result, _) in outcome.outcomes.items():
-        analysed = getattr(result, "results", {}).get(response)
+        analysed = result.results.get(response) if isinstance(result, AnalysisResult) else None
         if analysed is not None and not analysed.constant:
             fitted[response] = analysed
     return fitted
@@ -166,16 +163,20 @@ def _influence_table(key: AnalysisOutcome) -> Table | None:
         cells = [text for _, _, text in entries[:shown]] + [""] * (shown - len(entries[:shown]))
         rows.append([response, *([fitted[response].kind] if len(kinds) > 1 else []), *cells,
                      *([", ".join(f for f, _, _ in entries[shown:])] if more else [])])
-    shares = [f"{r}: {_variance_share(a)}" for r, a in fitted.items() if _variance_share(a)]
     columns = ["response", *(["model"] if len(kinds) > 1 else []),
                *(ORDINALS[i] if i < len(ORDINALS) else f"{i + 1}th" for i in range(shown)),
                *(["then"] if more else [])]
-    return Table(columns, rows,
-                 f"Factors ranked by influence per response, analysis '{key.spec.name}' ("
-                 + "; ".join(f"{kind}: {MEASURES[kind]}" for kind in sorted(kinds))
-                 + f"); * significant at alpha = {key.spec.alpha}." + (" Random blocks' share of the variance — "
-                                         + "; ".join(shares) + "." if shares else ""),
-                 link=_anchor(key.number))
+    return Table(columns, rows, _influence_caption(key, kinds, fitted),
+                 link=analysis_anchor(key.number))
+
+
+def _influence_caption(key: AnalysisOutcome, kinds: set[str], fitted: dict) -> str:
+    measures = "; ".join(f"{kind}: {MEASURES[kind]}" for kind in sorted(kinds))
+    shares = {r: _variance_share(a) for r, a in fitted.items()}
+    shares = "; ".join(f"{r}: {share}" for r, share in shares.items() if share)
+    return (f"Factors ranked by influence per response, analysis '{key.spec.name}' "
+            f"({measures}); * significant at alpha = {key.spec.alpha}."
+            + (f" Random blocks' share of the variance — {shares}." if shares else ""))
 
 
 SHOWN_RANKS = 4  # factors with their effect size; the others are named in order
@@ -237,7 +238,7 @@ def _gains_table(key: AnalysisOutcome, best: Best) -> Table | None:
                  rows, "Gain of the chosen levels over the baseline (control) levels: difference "
                  "of the marginal means in the response's unit, and in percent of the baseline."
                  + (f" Chosen at their baseline: {', '.join(kept)}." if kept else ""),
-                 link=_anchor(key.number))
+                 link=analysis_anchor(key.number))
 
 
 # ---- the figure ---------------------------------------------------------------------------------
@@ -314,12 +315,12 @@ def _analysis_warnings(outcome: AnalysisOutcome) -> list[Paragraph]:
     for response, (result, _) in outcome.outcomes.items():
         if isinstance(result, str):
             return [Paragraph(f"Analysis '{name}' could not be run: {result}.", "note",
-                              link=_anchor(outcome.number))]
+                              link=analysis_anchor(outcome.number))]
         kind = _problem(result, response)
         if kind:
             found.setdefault(kind, []).append(response)
     return [Paragraph(f"Analysis '{name}': {', '.join(responses)} — {WHY[kind]}.", "note",
-                      link=_anchor(outcome.number, responses[0]))
+                      link=analysis_anchor(outcome.number, responses[0]))
             for kind, responses in found.items()]
 
 
