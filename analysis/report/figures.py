@@ -27,15 +27,9 @@ def grid(n: int, ncols: int) -> tuple[int, int]:
 
 
 def layout(fig) -> None:
-    """Fixed spacing instead of tight_layout (it costs a full draw per figure); the PNG is cut
-    to its content by `bbox_inches="tight"` anyway, so generous margins cost nothing."""
-    if LAYOUT_TIGHT:
-        fig.tight_layout()
-    else:
-        fig.subplots_adjust(wspace=0.45, hspace=0.6)
-
-
-LAYOUT_TIGHT = False
+    """Fixed spacing instead of tight_layout (it costs a full draw per figure); `style.to_png`
+    cuts the PNG to its content anyway, so generous margins cost nothing."""
+    fig.subplots_adjust(wspace=0.45, hspace=0.6)
 
 
 def hide_unused(axes, used: int) -> None:
