@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass, field, replace
 
-import doe.design.cells  # noqa: F401  (registers the chooser of fractional/optimal cells)
+import doe.design.sequential  # noqa: F401  (registers the chooser of a design's cells)
 from doe.core.disk import check_free_space, largest_folder_bytes
 from doe.core.errors import DoeError, did_you_mean
 from doe.core.grid import expand, matches

@@ -22,11 +22,12 @@ from .analyses import analysed_factors, analysis_section, fit_response, response
 from .best import best_section, choose
 from .cache import frame_digest, job_key
 from .design import design_choice_section
-from .document import Document
+from .document import Document, Paragraph
 from .final_model import final_model_section
 from .inputs import ReportInput
 from .jobs import run_cached
 from .overview import design_section
+from .sequence import cost_line, precision_notes, sequence_section
 from .status import finished_rows, progress, status_section
 from .summary import AnalysisOutcome, anchors_of, key_analysis, summary_section
 from .surface import surface_choice, surface_section
@@ -101,8 +102,9 @@ def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assemb
     reused = (cache.hits - hits) if cache is not None else 0
     (best, notes), fits, (accuracy, points) = results[0], results[1:-1], results[-1]
     factors = [f for f in report.factors if f in report.table.columns]
+    notes = notes + precision_notes(report, best)
     sections = [design_section(report, tables), design_choice_section(report),
-                status_section(report.table, factors, tables)]
+                sequence_section(report), status_section(report.table, factors, tables)]
     appendix, analysed = [], []
     for i, spec in enumerate(specs):
         outcomes = {r: fit for (j, r), fit in zip(keys, fits) if j == i}
@@ -111,7 +113,8 @@ def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assemb
                                    tables)
         (appendix if placed[i] == "brief" else sections).append(section)
     sections.append(surface_section(report))
-    sections.append(best_section(best, notes, tables, surface_choice(report, best)))
+    sections.append(best_section(best, notes, tables, surface_choice(report, best)
+                                 + [Paragraph(line) for line in cost_line(report, best)]))
     if accuracy is not None:
         sections.append(accuracy)
         if points is not None:

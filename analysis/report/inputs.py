@@ -12,10 +12,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from doe.core.grid import expand
+from doe.core.grid import expand, iter_cells
 from doe.core.responses import ACCURACY_RESPONSES, default_responses
 from doe.core.schema import AnalysisSpec, SelectionSpec
-from doe.design.cells import StudyDesign, describe_design, term_correlations
+from doe.design.cells import StudyDesign, run_counts, term_correlations
+from doe.design.sequential import (Round, budget, describe_study_design, read_record,
+                                   study_widths)
 from runners.store import study_table
 
 DEFAULT_ANALYSIS = "all factors"
@@ -39,6 +41,14 @@ class ReportInput:
     ranges: dict[str, tuple[float, float]] = field(default_factory=dict)  # continuous factors
     active: dict[str, dict[str, str]] = field(default_factory=dict)  # where each one acts
     correlations: tuple[list[str], np.ndarray] | None = None  # model columns, |corr| (q, q)
+    # a design other than the full grid: factor -> its comparisons' width against the full
+    # grid's at one error variance (doe.design.cells.comparison_widths)
+    widths: dict[str, float] = field(default_factory=dict)
+    # a sequential design: its rounds, why it stopped (None while it goes on), the full grid's runs
+    rounds: list[Round] = field(default_factory=list)
+    stopped: str | None = None
+    budget: int = 0
+    grid_runs: int = 0
 
     @property
     def set_factor(self) -> str | None:
@@ -93,7 +103,7 @@ def from_study(study, table: pd.DataFrame | None = None) -> ReportInput:
     if table is None:
         table = study_table(study, expand(study))
     spec = study.spec
-    design = describe_design(study) if spec.design.type != "full" or spec.augment else None
+    design = describe_study_design(study) if spec.design.type != "full" or spec.augment else None
     return ReportInput(
         name=study.name, table=table, description=spec.description,
         factors={n: list(f.level_names) for n, f in study.factors.items()},
@@ -103,4 +113,13 @@ def from_study(study, table: pd.DataFrame | None = None) -> ReportInput:
         output=study.output, study_file=study.file,
         design=design, correlations=term_correlations(study, design) if design else None,
         ranges={n: f.range for n, f in study.factors.items() if f.is_continuous},
-        active=_where_active(study))
+        active=_where_active(study), widths=study_widths(study, design) if design else {},
+        grid_runs=int(run_counts(study, list(iter_cells(study))).sum()),
+        **_sequence(study))
+
+
+def _sequence(study) -> dict:
+    if study.spec.design.type != "sequential":
+        return {}
+    rounds, stopped = read_record(study)
+    return {"rounds": rounds, "stopped": stopped, "budget": budget(study)}

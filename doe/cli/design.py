@@ -8,10 +8,10 @@ import math
 import click
 import numpy as np
 
-from doe.design.cells import (StudyDesign, augment_cells, cells_model, describe_design,
-                              replicate_rows, run_counts)
+from doe.design.cells import StudyDesign, augment_cells, cells_model, replicate_rows, run_counts
 from doe.design.errors import DesignError
 from doe.design.power import f_test_power, main_effect_power
+from doe.design.sequential import describe_study_design
 
 from ..core.errors import DoeError
 from ..core.study import load_study
@@ -211,7 +211,7 @@ def design(study, model, effect, sigma, alpha, as_json):
         raise DoeError("--effect and --sigma go together")
     loaded = load_study(study)
     try:
-        result = describe_design(loaded, _parse_model(model))
+        result = describe_study_design(loaded, _parse_model(model))
         if as_json:
             click.echo(json.dumps(design_json(loaded, result, effect, sigma, alpha)))
         else:
@@ -232,6 +232,9 @@ def augment(study, runs, model, foldover):
     if (runs is None) == (not foldover):
         raise DoeError("give --runs N, or --foldover")
     loaded = load_study(study)
+    if loaded.spec.design.type == "sequential":
+        raise DoeError(f"doe augment: {study} has a sequential design, which adds its own "
+                       f"rounds as `doe run` goes; augment a fixed design")
     try:
         cells = augment_cells(loaded, runs, _parse_model(model), foldover=foldover)
     except DesignError as error:

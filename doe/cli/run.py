@@ -68,13 +68,20 @@ def run(study, jobs, backend, timeout, retry_failed, only, min_free_gb):
     from .progress import study_progress
 
     loaded = load_study(study)
+    sequential = loaded.spec.design.type == "sequential"
+    if sequential and only:
+        raise click.UsageError("--only runs a subset of a fixed design; a sequential design "
+                               "chooses its own runs")
     on_terminal = sys.stdout.isatty() and sys.stderr.isatty()
+    options = dict(jobs=jobs or default_jobs(), backend=backend, timeout=timeout,
+                   retry_failed=retry_failed, only=only, min_free_gb=min_free_gb)
     with _sigterm_stops_like_ctrl_c() as terminated:
         try:
-            with study_progress(loaded, enabled=on_terminal) as progress:
-                summary = run_study(loaded, jobs=jobs or default_jobs(), backend=backend,
-                                    timeout=timeout, retry_failed=retry_failed, only=only,
-                                    progress=progress, min_free_gb=min_free_gb)
+            if sequential:
+                summary = _run_sequential(loaded, on_terminal, options)
+            else:
+                with study_progress(loaded, enabled=on_terminal) as progress:
+                    summary = run_study(loaded, progress=progress, **options)
         except KeyboardInterrupt:
             stopped = Terminated if terminated else Interrupted
             raise stopped(f"{stopped.word}: the runs in flight were stopped and left no result; "
@@ -87,6 +94,35 @@ def run(study, jobs, backend, timeout, retry_failed, only, min_free_gb):
     if summary.failures:
         click.echo(f"Details: doe status {study} --failed; each run's log is "
                    f"{loaded.output / 'runs'}/<run id>/sfm.log")
+
+
+def _run_sequential(loaded, on_terminal: bool, options: dict):
+    """Every round of a sequential design (see doe.cli.sequential); returns the runner's
+    summary of all its rounds together."""
+    from runners.store import study_table
+    from runners.study_runner import RunSummary, run_study
+
+    from .progress import study_progress
+    from .sequential import run_rounds, stop_text
+
+    summaries = []
+
+    def run_round(current):
+        with study_progress(current, enabled=on_terminal) as progress:
+            summaries.append(run_study(current, progress=progress, **options))
+        return study_table(current, expand(current))
+
+    rounds, reason = run_rounds(loaded, run_round, echo=click.echo)
+    click.echo(f"Sequential design stopped after round {rounds[-1].index}: "
+               f"{stop_text(loaded, reason)}; {rounds[-1].runs} runs in all "
+               f"(rounds in {loaded.output / 'sequential.json'})")
+    # the runs already done are those the first round found; each later round skips them too
+    total = RunSummary(summaries[-1].total, summaries[0].skipped,
+                       sum(s.executed for s in summaries))
+    for summary in summaries:
+        total.statuses.update(summary.statuses)
+        total.failures.update(summary.failures)
+    return total
 
 
 def failure_summary(failures: Counter, width: int = 100) -> list[str]:

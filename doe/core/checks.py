@@ -6,7 +6,7 @@ from . import registry
 from .errors import did_you_mean
 from .grid import allowed, deep_merge, iter_cells, role_level
 from .levels import LevelError, as_level_list, check_method_params
-from .responses import RESPONSES
+from .responses import ACCURACY_RESPONSES, RESPONSES
 from .responses import response as response_entry
 
 
@@ -247,9 +247,37 @@ def _check_design(study) -> None:
     """What the design needs of the factors; the mathematics (budget against the model's
     parameter count, estimability) is checked when the design is built."""
     design = study.spec.design
+    if design.type == "sequential":
+        _check_sequential(study, design)
+        _check_fixed_design(study, design.start, ("design", "start"))
+    else:
+        _check_fixed_design(study, design, ("design",))
+
+
+def _check_sequential(study, design) -> None:
+    if design.start is None:
+        raise study.error(("design",), "a sequential design needs `start`, its first round's "
+                          "design, e.g. {type: optimal, runs: 60}")
+    if design.start.type not in ("full", "fractional", "optimal"):
+        raise study.error(("design", "start", "type"), f"a sequential design starts from a "
+                          f"full, fractional or optimal design, not {design.start.type}")
+    if design.step is None:
+        raise study.error(("design",), "a sequential design needs `step`, the runs each "
+                          "round adds")
+    goals = set(study.spec.selection.goals)
+    if "goals" not in study.spec.selection.model_fields_set:
+        goals |= set(ACCURACY_RESPONSES)
+    for index, response in enumerate(design.stop.responses or []):
+        if response not in goals:
+            raise study.error(("design", "stop", "responses", index), f"the stop rule decides "
+                              f"on the selection's goals; {response!r} is not one of them "
+                              f"({', '.join(sorted(goals))})")
+
+
+def _check_fixed_design(study, design, where: tuple) -> None:
     if design.type == "fractional":
         if (design.generators is None) == (design.resolution is None):
-            raise study.error(("design",), "a fractional design has `generators` or "
+            raise study.error(where, "a fractional design has `generators` or "
                               "`resolution` (one of them)")
         for name, factor in study.factors.items():
             if len(factor.levels) != 2:
@@ -258,14 +286,14 @@ def _check_design(study) -> None:
         for name, product in (design.generators or {}).items():
             for factor in [name] + [f.strip() for f in str(product).lstrip("+-").split("*")]:
                 if factor not in study.factors:
-                    raise study.error(("design", "generators", name), f"unknown factor "
+                    raise study.error(where + ("generators", name), f"unknown factor "
                                       f"{factor!r}{did_you_mean(factor, study.factors)} "
                                       f"(factors: {', '.join(study.factors)})")
     if design.type == "optimal":
         if design.runs is None:
-            raise study.error(("design",), "an optimal design needs `runs`, its run budget")
+            raise study.error(where, "an optimal design needs `runs`, its run budget")
         for index, condition in enumerate(design.keep):
-            _check_condition(study, ("design", "keep", index), condition)
+            _check_condition(study, where + ("keep", index), condition)
 
 
 def _check_augment(study) -> None:

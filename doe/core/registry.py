@@ -9,7 +9,7 @@ when they are imported, and the registry imports them the first time it is asked
 `sfm_doe.plugins` entry points that pyproject.toml declares (the standard Python plugin
 mechanism: the dependency is written in the package metadata, not in core's code).
 
-A study whose `design:` is not `full` needs a cell chooser (`doe.design.cells` provides it):
+A study whose `design:` is not `full` needs a cell chooser (`doe.design.sequential` provides it):
 ``choose(study, cells) -> list of cells``, a subset of the candidate cells in their order.
 A `space_filling` or `response_surface` design also chooses the values of the continuous
 factors, before their levels exist: ``points(design, k) -> (n, k) array`` in coded units
@@ -94,7 +94,7 @@ def provide_set_source(source: SetSource) -> None:
 
 
 def provide_cell_chooser(choose: Callable[[Any, list], list]) -> None:
-    """Called by `doe.design.cells` on import: picks a design's cells from the candidates."""
+    """Called by `doe.design.sequential` on import: picks a design's cells from the candidates."""
     _REGISTRY.cell_chooser = choose
 
 

@@ -151,13 +151,26 @@ class ReconstructionSpec(Strict):
     scale: str | None = Field(None, description="'IMG1:x,y IMG2:x,y=DIST' scale bar")
 
 
+class StopSpec(Strict):
+    """When a sequential design stops adding rounds (besides its budget)."""
+
+    stable_rounds: int = Field(2, ge=1, description="stop when the choice and every tie set "
+                               "have not changed for this many rounds")
+    alpha: float | None = Field(None, gt=0, lt=1, description="the tie rule's level while "
+                                "the sequence runs (default: the selection's alpha)")
+    responses: list[str] | None = Field(None, description="decide on these of the selection's "
+                                        "goals only (default: all of them)")
+
+
 class DesignSpec(Strict):
     """Which cells of the grid (after constraints) are run: all of them (`full`), a regular
     two-level fraction, a D-/I-optimal subset for a stated model, a space-filling design or a
     response-surface design over the continuous factors (those two choose the continuous
-    factors' values themselves)."""
+    factors' values themselves), or a sequence of rounds that adds cells where the choice is
+    still open (`sequential`)."""
 
-    type: Literal["full", "fractional", "optimal", "space_filling", "response_surface"] = "full"
+    type: Literal["full", "fractional", "optimal", "space_filling", "response_surface",
+                  "sequential"] = "full"
     generators: dict[str, str] | None = Field(
         None, description="fractional: generated factor -> product of base factors, e.g. "
                           "{SET: EN*PYR}")
@@ -185,6 +198,15 @@ class DesignSpec(Strict):
         "rotatable", description="ccd: axial distance in coded units (range = -1..+1)")
     center: int | None = Field(None, ge=0, description="response_surface: runs at the centre "
                                "(default 4 for ccd, 3 for bbd), each with its own seed")
+    start: DesignSpec | None = Field(None, description="sequential: the first round's design "
+                                     "(full, fractional or optimal)")
+    step: int | None = Field(None, ge=1, description="sequential: runs added per round")
+    budget: int | None = Field(None, ge=1, description="sequential: most runs in all (default: "
+                               "every cell the selection's analysis reads)")
+    stop: StopSpec = Field(default_factory=StopSpec, description="sequential: the stop rule")
+    focus: Literal["tied", "all"] = Field(
+        "tied", description="sequential: rounds draw from the cells whose levels are all still "
+                            "tied with the best, or from every cell")
 
 
 class StudyFile(Strict):

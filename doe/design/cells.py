@@ -1,9 +1,9 @@
 """A study's design: which cells of its candidate grid (every cell the constraints allow) are run.
 
-`choose_cells` is what `doe.core.grid` calls for a `design:` other than `full`; this module
-registers it with `doe.core.registry` on import. `describe_design` measures what the reduction
-costs (efficiencies against the full grid, aliases of a fraction); `augment_cells` picks cells to
-add to a design that has (partly) run.
+`choose_cells` is what `doe.core.grid` calls for a fixed `design:` other than `full` (through
+`doe.design.sequential`, which registers the chooser with `doe.core.registry`).
+`describe_design` measures what the reduction costs (efficiencies against the full grid,
+aliases of a fraction); `augment_cells` picks cells to add to a design that has (partly) run.
 
 Cells are dicts factor -> level name, in declared factor order. A design never holds a cell
 twice: a run's result is a function of its cell and seed, so a repeated cell would repeat a run
@@ -25,10 +25,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from doe.core import registry
 from doe.core.grid import design_cells, iter_cells, matches
 from doe.core.placed import PLACED, cell_replicates
 
+from .contrasts import level_contrast, width_ratio
 from .errors import DesignError
 from .fractional import Fraction, fraction_from_generators, fraction_from_resolution
 from .model import ModelMatrix, Term, model_matrix, parse_terms
@@ -234,7 +234,8 @@ def describe_design(study, model=None) -> StudyDesign:
     except DesignError as error:
         notes.append(f"No efficiencies for model {model!r}: {error}.")
     fraction = study_fraction(study) if design.type == "fractional" else None
-    block = block_factor(study, factors) if design.type in ("optimal",) + PLACED else None
+    block = block_factor(study, factors) if design.type in ("optimal", "sequential") + PLACED \
+        else None
     if block is not None and design.type == "optimal" and \
             design.runs % len(study.factors[block].levels):
         notes.append(f"The budget of {design.runs} runs is not a multiple of the "
@@ -257,13 +258,18 @@ def _moved_note(study, candidates: list[Cell], block: str | None) -> list[str]:
 
 
 def augment_cells(study, runs: int | None, model=None, foldover: bool = False,
-                  among=None) -> list[Cell]:
+                  among=None, separate: dict[str, tuple[str, list[str]]] | None = None
+                  ) -> list[Cell]:
     """Cells to add to the study's current design: `runs` D-optimal ones given the cells already
     in it (none of which is repeated or dropped), or the full foldover of a two-level design
     (every factor switched to its other level). With a SET factor the cells are added in
     whole blocks (`runs` // b new cells over the other factors, each in every block), so the
     sets stay balanced. `among`: a test a candidate cell must pass (a sequential design's
-    rounds draw only from the levels still undecided)."""
+    rounds draw only from the levels still undecided). `separate`: factor -> (best level, the
+    levels tied with it); the cells are then chosen to minimise the summed variance of the
+    differences between the best level and each tied one (L-optimal, the I-criterion with those
+    contrasts as its region) instead of D-optimally: a sequential design spends its runs where
+    the choice is still open."""
     current = design_cells(study)
     taken = {tuple(cell.items()) for cell in current}
     candidates = [c for c in iter_cells(study) if tuple(c.items()) not in taken]
@@ -278,19 +284,74 @@ def augment_cells(study, runs: int | None, model=None, foldover: bool = False,
     factors = model_factors(study)
     block = block_factor(study, factors)
     if block is not None:
-        return _blocked_augment(study, current, taken, runs, model, block, among)
+        return _blocked_augment(study, current, taken, runs, model, block, among, separate)
     if runs > len(candidates):
         raise DesignError(f"only {len(candidates)} candidate cells are not in the design yet, "
                           f"fewer than the {runs} runs asked for")
     existing = cells_model(study, current, model, factors).X
     X = cells_model(study, candidates, model, factors).X
-    chosen = optimal_design(X, runs, existing=existing, seed=study.spec.design.seed,
-                            repeats=False)
-    return [candidates[i] for i in sorted(set(int(i) for i in chosen.rows))]
+    chosen = _augmenting_rows(study, X, runs, existing, model, factors, separate,
+                              current + candidates)
+    return [candidates[i] for i in chosen]
+
+
+def _augmenting_rows(study, X, runs, existing, model, factors, separate, grid) -> list[int]:
+    """Indices into the candidate rows `X` of the `runs` cells to add: D-optimal, or L-optimal
+    for the `separate` contrasts (marginal means over the cells of `grid`)."""
+    seed = study.spec.design.seed
+    region = _contrast_rows(study, grid, model, factors, separate) if separate else None
+    if region is None:
+        chosen = optimal_design(X, runs, existing=existing, seed=seed, repeats=False)
+    else:
+        chosen = optimal_design(X, runs, existing=existing, seed=seed, repeats=False,
+                                criterion="I", region=region)
+    return sorted(set(int(i) for i in chosen.rows))
+
+
+def _contrast_rows(study, grid: list[Cell], model, factors, separate) -> np.ndarray | None:
+    """One row per (factor, tied level): the model row of the best level's marginal mean over
+    `grid` minus the tied level's; None when no factor has a tie to resolve."""
+    X = cells_model(study, grid, model, factors).X
+    rows = []
+    for name, (best, tied) in separate.items():
+        if name not in factors:
+            continue
+        at = np.array([cell[name] for cell in grid])
+        rows += [level_contrast(X, at, best, level) for level in tied if level != best]
+    rows = [row for row in rows if row is not None]
+    return np.array(rows) if rows else None
+
+
+def comparison_widths(study, result: StudyDesign) -> dict[str, float]:
+    """Per categorical factor of the design's model: how much wider the comparisons of two of
+    its levels are with the design's runs than they would be with every cell of the full grid
+    (`result.candidates`), at the same error variance (mean over the pairs of levels). A tie
+    between levels under a ratio well above 1 may come from the design's size."""
+    model, factors = result.model, result.factors
+    try:
+        grid = cells_model(study, result.candidates, model, factors)
+        runs = replicate_rows(cells_model(study, result.cells, model, factors).X,
+                              run_counts(study, result.cells))
+    except DesignError:
+        return {}
+    full = replicate_rows(grid.X, run_counts(study, result.candidates))
+    widths = {}
+    for name in factors:
+        if study.factors[name].is_continuous or (name,) not in grid.terms:
+            continue
+        at = np.array([cell[name] for cell in result.candidates])
+        levels = study.factors[name].level_names
+        rows = [level_contrast(grid.X, at, a, b) for i, a in enumerate(levels)
+                for b in levels[i + 1:]]
+        rows = [row for row in rows if row is not None]
+        ratio = width_ratio(runs, full, np.array(rows)) if rows else np.nan
+        if np.isfinite(ratio):
+            widths[name] = ratio
+    return widths
 
 
 def _blocked_augment(study, current: list[Cell], taken: set, runs: int, model,
-                     block: str, among=None) -> list[Cell]:
+                     block: str, among=None, separate=None) -> list[Cell]:
     """`runs` // b cells added in every one of the b blocks: the D-optimal choice, for the model
     with the block removed from every term, of cells over the other factors that no block
     holds yet, given the design's cells. Each block then gains the same cells, so the blocks
@@ -311,10 +372,9 @@ def _blocked_augment(study, current: list[Cell], taken: set, runs: int, model,
         [f for f in factors if f != block]
     existing = cells_model(study, current, terms, inner).X / np.sqrt(len(levels))
     X = cells_model(study, fresh, terms, inner).X
-    chosen = optimal_design(X, per_block, existing=existing, seed=study.spec.design.seed,
-                            repeats=False)
-    return [_in_block(study, fresh[i], block, level)
-            for i in sorted(set(int(i) for i in chosen.rows)) for level in levels]
+    grid = [{f: v for f, v in cell.items() if f != block} for cell in iter_cells(study)]
+    chosen = _augmenting_rows(study, X, per_block, existing, terms, inner, separate, grid)
+    return [_in_block(study, fresh[i], block, level) for i in chosen for level in levels]
 
 
 def _in_block(study, inner: Cell, block: str, level: str) -> Cell:
@@ -382,5 +442,3 @@ def replicate_rows(X: np.ndarray, replicates) -> np.ndarray:
     count for all cells, or one per cell)."""
     return np.repeat(X, replicates, axis=0)
 
-
-registry.provide_cell_chooser(choose_cells)

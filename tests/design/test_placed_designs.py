@@ -9,7 +9,7 @@ import itertools
 import numpy as np
 import pytest
 
-import doe.design.cells  # noqa: F401  (registers the cell chooser and the design points)
+import doe.design.sequential  # noqa: F401  (registers the cell chooser and the design points)
 from doe.cli import main
 from doe.core.grid import expand
 from doe.core.study import load_study

@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-import doe.design.cells  # noqa: F401  (registers the cell chooser, as the CLI and runner do)
+import doe.design.sequential  # noqa: F401  (registers the cell chooser, as the CLI and runner do)
 from doe.cli import main
 from doe.core.grid import expand, iter_cells
 from doe.core.study import load_study

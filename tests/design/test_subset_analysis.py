@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import pytest
 
-import doe.design.cells  # noqa: F401  (registers the cell chooser)
+import doe.design.sequential  # noqa: F401  (registers the cell chooser)
 from analysis.study import run_analysis
 from doe.core.grid import expand
 from doe.core.study import load_study

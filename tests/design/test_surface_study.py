@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import doe.design.cells  # noqa: F401  (registers the cell chooser and the design points)
+import doe.design.sequential  # noqa: F401  (registers the cell chooser and the design points)
 from analysis.report.document import Figure, Paragraph, Table
 from analysis.report.best import choose
 from analysis.report.inputs import from_study

@@ -9,7 +9,7 @@ import subprocess
 import sys
 import time
 
-import doe.design.cells  # noqa: F401  (registers the cell chooser)
+import doe.design.sequential  # noqa: F401  (registers the cell chooser)
 from doe.cli import main
 from doe.core.grid import expand
 from doe.core.study import load_study
