@@ -11,7 +11,7 @@ import numpy as np
 from doe.design.cells import StudyDesign, augment_cells, cells_model, replicate_rows, run_counts
 from doe.design.errors import DesignError
 from doe.design.power import f_test_power, main_effect_power
-from doe.design.sequential import describe_study_design
+from doe.design.sequential import describe_study_design, study_widths
 
 from ..core.errors import DoeError
 from ..core.study import load_study
@@ -126,6 +126,11 @@ def design_lines(study, result: StudyDesign, effect, sigma, alpha) -> list[str]:
     if result.min_distance is not None:
         lines.append(f"Smallest distance between design points: {result.min_distance:.3f} "
                      f"(continuous factors' ranges scaled to the unit cube)")
+    widths = study_widths(study, result) if result.type != "full" else {}
+    if widths:
+        lines.append("Comparisons between two levels, interval width against the full grid's "
+                     "(same error variance): " + ", ".join(f"{f} x{w:.2f}"
+                                                          for f, w in widths.items()))
     lines += result.notes + _alias_lines(result)
     if effect is not None:
         lines += _power_lines(_power_rows(study, result, effect, sigma, alpha), effect, sigma,
@@ -169,6 +174,7 @@ def design_json(study, result: StudyDesign, effect, sigma, alpha) -> dict:
         "efficiencies": None if effs is None else
         {"D": _number(effs.D), "A": _number(effs.A), "G": _number(effs.G)},
         "min_distance": _number(result.min_distance),
+        "comparison_widths": {f: _number(w) for f, w in study_widths(study, result).items()},
         "notes": list(result.notes),
         "generators": None if fraction is None else list(fraction.generators),
         "defining_relation": None if fraction is None else fraction.defining_relation(),
@@ -201,7 +207,8 @@ def design(study, model, effect, sigma, alpha, as_json):
     \b
     --json prints one object with these keys (null where the text shows nothing):
       type, n_cells, n_candidates, n_runs, n_runs_full, percent_of_full, block,
-      model, n_params, efficiencies {D, A, G}, min_distance, notes [str],
+      model, n_params, efficiencies {D, A, G}, min_distance, comparison_widths
+      {factor: width of a two-level comparison against the full grid's}, notes [str],
       generators [str], defining_relation, resolution (int), resolution_roman
       ("IV"), word_length_pattern [A1..Ak], alias_chains [[effect, ...]],
       power {effect, sigma, alpha, factors [{factor, power, levels, df_num,

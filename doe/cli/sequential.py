@@ -75,11 +75,15 @@ def run_rounds(study, run_round: Callable[[object], pd.DataFrame],
             rounds[-1] = last
             write_rounds(study, rounds)
             echo(round_line(study, last))
-        reason = stop_reason(rounds, study.spec.design, study.spec.replicates, budget(study))
-        added = [] if reason else next_cells(study, last)
-        if reason or not added:
-            write_rounds(study, rounds, stopped=reason or "exhausted")
-            return rounds, reason or "exhausted"
+        limit = budget(study)
+        reason = stop_reason(rounds, study.spec.design, study.spec.replicates, limit)
+        added = [] if reason else next_cells(study, last, limit - last.runs)
+        if not reason and not added:
+            # nothing fits: the budget's remainder is smaller than a cell in every block
+            reason = "budget" if limit - last.runs < study.spec.design.step else "exhausted"
+        if reason:
+            write_rounds(study, rounds, stopped=reason)
+            return rounds, reason
         rounds.append(Round(len(rounds), added, last.runs + _runs(study, added)))
         write_rounds(study, rounds)
 

@@ -160,13 +160,13 @@ def undecided(round_: Round):
 
 def stop_reason(rounds: list[Round], design, runs_per_cell: int, budget: int) -> str | None:
     """Why the sequence stops after its last (analysed) round: "settled" when the choice and
-    tie sets are the same over the last `stable_rounds` + 1 rounds, "budget" when another
-    step would pass `budget` runs; None to go on. `runs_per_cell`: the runs of one cell."""
+    tie sets are the same over the last `stable_rounds` + 1 rounds, "budget" when not one more
+    cell fits in `budget` runs; None to go on. `runs_per_cell`: the runs of one cell."""
     stable = design.stop.stable_rounds
     if rounds[-1].choice and len(rounds) > stable and \
             len({r.answer() for r in rounds[-stable - 1:]}) == 1:
         return "settled"
-    if rounds[-1].runs + max(design.step, runs_per_cell) > budget:
+    if rounds[-1].runs + runs_per_cell > budget:
         return "budget"
     return None
 
@@ -212,14 +212,15 @@ def budget(study) -> int:
     return int(run_counts(study, cells).sum())
 
 
-def next_cells(study, last: Round) -> list[Cell]:
-    """The cells the next round adds after `last`: `step` runs D-optimal for the design's
+def next_cells(study, last: Round, room: int) -> list[Cell]:
+    """The cells the next round adds after `last`: `step` runs (at most `room`, what is left
+    of the budget) D-optimal for the design's
     model given the cells so far, from the cells in the selection's scope. With focus `tied`
     they are drawn from the cells whose levels are all still tied with the best, as many as
     are left, and the rest of the step from any cell in scope. Empty when none is left."""
     design = study.spec.design
     scoped = dataclasses.replace(scoped_study(study), spec=study.spec)
-    wanted = max(1, design.step // max(1, study.spec.replicates))
+    wanted = max(1, min(design.step, room) // max(1, study.spec.replicates))
     added = _undecided_cells(scoped, wanted, last) if design.focus == "tied" else []
     if len(added) < wanted:
         spec = study.spec.model_copy(update={"augment": list(study.spec.augment) + added})
@@ -276,10 +277,15 @@ def sequence_notes(study, result: StudyDesign) -> list[str]:
     focus = ("from the cells whose levels are all still tied with the best"
              if design.focus == "tied" else "from any cell")
     article = "an" if start.type[0] in "aeiou" else "a"
+    short = ([f"A step of {design.step} runs adds {100 * design.step / start.runs:.0f} % "
+              f"to the start: {design.stop.stable_rounds} unchanged rounds then test little "
+              f"(replayed on the reference study, steps under a tenth of the start settled "
+              f"early on a wrong answer); a step of a tenth or more is safer."]
+             if start.type == "optimal" and design.step < 0.1 * start.runs else [])
     return [f"Sequential: round 0 is {article} {start.type} design ({size}) from {scope}; each "
             f"later round adds {design.step} runs {focus}, D-optimal for {design.model!r}; "
             f"budget {budget(study)} runs; it stops when the choice and every tie set are "
-            f"unchanged for {design.stop.stable_rounds} rounds. {done}"]
+            f"unchanged for {design.stop.stable_rounds} rounds. {done}"] + short
 
 
 def study_cells(study, candidates: list[Cell]) -> list[Cell]:

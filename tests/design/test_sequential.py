@@ -15,7 +15,7 @@ import doe.design.sequential  # noqa: F401  (registers the cell chooser)
 from analysis.report import write_report
 from analysis.report.inputs import from_study
 from doe.cli import main
-from doe.cli.sequential import run_rounds
+from doe.cli.sequential import run_rounds, stop_selection
 from doe.core.grid import design_cells, expand, iter_cells
 from doe.core.study import load_study
 from doe.design.cells import comparison_widths, describe_design
@@ -188,3 +188,21 @@ def test_comparison_widths_of_a_study_design(tmp_path):
     full = load_study(_study(tmp_path, "design: {type: full}\n"), check_images=False)
     assert all(w == pytest.approx(1.0) for w in
                comparison_widths(full, describe_design(full)).values())
+
+
+def test_doe_design_prints_how_much_wider_a_fixed_designs_comparisons_are(tmp_path, capsys):
+    optimal = "design: {type: optimal, runs: 27, model: linear}\n"
+    assert main(["design", str(_study(tmp_path, optimal)), "--json"]) == 0
+    widths = json.loads(capsys.readouterr().out)["comparison_widths"]
+    assert set(widths) == {"EN", "PYR", "CH", "SET"} and min(widths.values()) > 1.25
+    assert main(["design", str(_study(tmp_path, optimal))]) == 0
+    assert f"EN x{widths['EN']:.2f}" in capsys.readouterr().out
+
+
+def test_the_stop_rule_decides_on_its_own_alpha_and_responses(tmp_path):
+    design = ("design: {type: sequential, start: {type: optimal, runs: 16}, step: 4, "
+              "stop: {alpha: 0.2, responses: [pct_oriented]}}\n")
+    study = load_study(_study(tmp_path, design), check_images=False)
+    selection = stop_selection(study)
+    assert selection.alpha == 0.2 and list(selection.goals) == ["pct_oriented"]
+    assert study.spec.selection.alpha == 0.05 and len(study.spec.selection.goals) == 4
