@@ -20,6 +20,7 @@ from doe.core.responses import response as response_info
 
 from .document import Figure, Paragraph, Section, Table
 from .response import analysis_anchor
+from .sequence import cost_line
 
 
 @dataclass
@@ -48,16 +49,18 @@ def _analysed(outcome: AnalysisOutcome):
 
 # ---- the configuration ------------------------------------------------------------------------
 
-def _design_caveat(design) -> str:
+def _design_caveat(design, sequential: bool = False) -> str:
     """For a design smaller than the grid: ties may come from too few runs, not equal levels."""
     if design is None or len(design.cells) >= len(design.candidates):
         return ""
+    more = ("a larger `budget` or `stable_rounds` and `doe run` again add rounds that can "
+            "separate them" if sequential else "`doe augment` adds runs that can separate them")
     return (f" The design runs {len(design.cells)} of the grid's {len(design.candidates)} "
-            "cells, so a tie may mean too few runs rather than equal levels: `doe augment` "
-            "adds runs that can separate them.")
+            f"cells, so a tie may mean too few runs rather than equal levels: {more}.")
 
 
-def _choice_lines(best: Best, key: AnalysisOutcome | None, design=None) -> list[Paragraph]:
+def _choice_lines(best: Best, key: AnalysisOutcome | None, design=None,
+                  sequential: bool = False) -> list[Paragraph]:
     if not best.configuration:
         return [Paragraph(f"No configuration can be recommended yet: {best.error}.", "note",
                           link="best")]
@@ -73,7 +76,7 @@ def _choice_lines(best: Best, key: AnalysisOutcome | None, design=None) -> list[
     lines.append(Paragraph("Ties: " + ("; ".join(ties) + " are not told apart from the best "
                                        "level" if ties else "each factor's best level is "
                                        "significantly better than its other levels") + "."
-                           + (_design_caveat(design) if ties else ""), link="best"))
+                           + (_design_caveat(design, sequential) if ties else ""), link="best"))
     lines.append(Paragraph(_cost_line(best), link="best"))
     return lines
 
@@ -404,7 +407,8 @@ def summary_section(report, best: Best, best_notes: list[str],
     name = key_analysis(report, [a.spec for a in analyses])
     key = next((a for a in analyses if a.spec.name == name), None)
     section = Section("Summary", anchor="summary")
-    section.add(*_choice_lines(best, key, report.design))
+    section.add(*_choice_lines(best, key, report.design, bool(report.rounds)))
+    section.add(*[Paragraph(line, link="sequence") for line in cost_line(report, best)])
     if key is not None:
         section.add(_influence_table(key), _gains_table(key, best),
                     _main_effects_figure(key, key_response(best, key)))

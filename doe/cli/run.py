@@ -116,9 +116,10 @@ def _run_sequential(loaded, on_terminal: bool, options: dict):
     click.echo(f"Sequential design stopped after round {rounds[-1].index}: "
                f"{stop_text(loaded, reason)}; {rounds[-1].runs} runs in all "
                f"(rounds in {loaded.output / 'sequential.json'})")
-    # the runs already done are those the first round found; each later round skips them too
-    total = RunSummary(summaries[-1].total, summaries[0].skipped,
-                       sum(s.executed for s in summaries))
+    # each round skips the rounds before it: what this command ran is the sum of the rounds'
+    # executed runs, and every other run of the design was done already
+    executed = sum(s.executed for s in summaries)
+    total = RunSummary(summaries[-1].total, summaries[-1].total - executed, executed)
     for summary in summaries:
         total.statuses.update(summary.statuses)
         total.failures.update(summary.failures)
