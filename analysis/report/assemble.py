@@ -49,15 +49,22 @@ def _context(report: ReportInput) -> dict:
             "selection_set": sorted(report.selection.model_fields_set)}
 
 
+# rough relative cost of a job (measured on the demo and reference studies): a fit's is mostly
+# its figures, so it follows its detail (analysis.report.response.DETAILS)
+FIT_COST = {"full": 10.0, "standard": 4.0, "brief": 1.0}
+CHOOSE_COST, ACCURACY_COST = 3.0, 1.0
+
+
 def _calls(report: ReportInput, done: pd.DataFrame, specs, details: list[str]
-           ) -> tuple[list, list, list]:
-    """The jobs (slowest first, so the cores stay busy), their cache keys, and the
-    (analysis, response) pairs of the fits."""
+           ) -> tuple[list, list, list, list]:
+    """The jobs, their cache keys, their rough costs (the pool starts the costliest first, so
+    the cores stay busy to the end), and the (analysis, response) pairs of the fits."""
     keys = [(i, r) for i, spec in enumerate(specs) for r in responses_of(spec, done)[0]]
     context = _context(report)
     calls = [(choose, (report, done))]
     cache_keys = [job_key("choose", context, [s.model_dump(mode="json") for s in specs],
                           frame_digest(done))]
+    costs = [CHOOSE_COST]
     rows = {}
     for i, response in keys:
         spec = specs[i]
@@ -67,9 +74,11 @@ def _calls(report: ReportInput, done: pd.DataFrame, specs, details: list[str]
         calls.append((fit_response, (report, done, i + 1, spec, response, detail)))
         cache_keys.append(job_key("fit", context, i + 1, spec.model_dump(mode="json"),
                                   response, detail, rows[i]))
+        costs.append(FIT_COST[detail])
     calls.append((accuracy_section, (done, report)))
     cache_keys.append(None)  # cheap, and it reads the whole table
-    return calls, cache_keys, keys
+    costs.append(ACCURACY_COST)
+    return calls, cache_keys, costs, keys
 
 
 def _one_set(spec, report: ReportInput) -> bool:
@@ -96,9 +105,9 @@ def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assemb
     done = finished_rows(report.table)
     specs = report.declared_analyses()
     placed = details(report, specs)
-    calls, cache_keys, keys = _calls(report, done, specs, placed)
+    calls, cache_keys, costs, keys = _calls(report, done, specs, placed)
     hits = cache.hits if cache is not None else 0
-    results = run_cached(calls, cache_keys, jobs, cache)
+    results = run_cached(calls, cache_keys, jobs, cache, costs)
     reused = (cache.hits - hits) if cache is not None else 0
     (best, notes), fits, (accuracy, points) = results[0], results[1:-1], results[-1]
     factors = [f for f in report.factors if f in report.table.columns]

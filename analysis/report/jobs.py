@@ -13,6 +13,7 @@ depend on joblib.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 
@@ -26,30 +27,49 @@ def _call(job):
     return function(*args)
 
 
+def _start_worker() -> None:
+    """Set aside from the cyclic garbage collector everything the worker inherited (modules,
+    the study's table): a drawn figure makes tens of thousands of objects, and each collection
+    they trigger would otherwise walk the ~300 000 inherited ones too (measured: about a tenth
+    of the drawing time). What the worker makes itself is still collected."""
+    gc.freeze()
+
+
 def run_cached(calls: list[tuple], keys: list[str | None], jobs: int | None = None,
-               cache=None) -> list:
+               cache=None, costs: list[float] | None = None) -> list:
     """`run_all`, taking from `cache` (analysis.report.cache.ResultCache) the results of the
     calls whose key it holds and storing the others'; a None key is never cached."""
     if cache is None:
-        return run_all(calls, jobs)
+        return run_all(calls, jobs, costs)
     results = [cache.get(key) if key is not None else MISSING for key in keys]
     todo = [i for i, result in enumerate(results) if result is MISSING]
-    for i, result in zip(todo, run_all([calls[i] for i in todo], jobs)):
+    todo_costs = [costs[i] for i in todo] if costs is not None else None
+    for i, result in zip(todo, run_all([calls[i] for i in todo], jobs, todo_costs)):
         results[i] = result
         if keys[i] is not None:
             cache.put(keys[i], result)
     return results
 
 
-def run_all(calls: list[tuple], jobs: int | None = None) -> list:
-    """`[f(*args) for f, args in calls]`, in order, on up to `jobs` processes."""
+def costliest_first(costs: list[float]) -> list[int]:
+    """The calls' indices, the costliest first (ties in their given order): started in this
+    order, the long jobs do not end up alone on one core at the end while the other idles."""
+    return sorted(range(len(costs)), key=lambda i: -costs[i])
+
+
+def run_all(calls: list[tuple], jobs: int | None = None,
+            costs: list[float] | None = None) -> list:
+    """`[f(*args) for f, args in calls]`, in order, on up to `jobs` processes; `costs`: each
+    call's rough relative cost, to start the costliest first (None: in the given order)."""
     if not calls:
         return []
     jobs = min(jobs or default_jobs(), len(calls))
     if jobs <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         return [_call(call) for call in calls]
+    order = costliest_first(costs) if costs is not None else list(range(len(calls)))
     # fork: the workers start with everything already imported (spawn would re-import
     # matplotlib, scipy and pandas in each, seconds of start-up per worker)
     context = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(jobs, mp_context=context) as pool:
-        return list(pool.map(_call, calls))
+    with ProcessPoolExecutor(jobs, mp_context=context, initializer=_start_worker) as pool:
+        started = {i: pool.submit(_call, calls[i]) for i in order}
+        return [started[i].result() for i in range(len(calls))]
