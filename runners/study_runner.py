@@ -14,7 +14,8 @@ from doe.core.paths import run_dir
 
 from .features import kept_features, sharing_order
 from .plan import kept_enhancements, materialize_sets, payload
-from .processes.backends import execute_all
+from .processes.backends import BACKENDS, BatchJobs, execute_all
+from .processes.cluster import batch_backends, check_cluster
 from .processes.isolation import allow_runs, stop_all
 from .steps.payload import RunPayload
 from .store import remove_stale_temp, stored_statuses, write_result
@@ -67,11 +68,16 @@ def pending_runs(study, runs, *, retry_failed: bool):
 
 def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None = None,
               retry_failed: bool = False, only: str | None = None, progress=None,
-              share_features: bool = True, min_free_gb: float | None = None) -> RunSummary:
+              share_features: bool = True, min_free_gb: float | None = None,
+              notify=None) -> RunSummary:
     """Run every pending run; `share_features=False` extracts for every run (for benchmarks).
 
+    `backend`: local, dask://HOST:PORT, or a batch scheduler (slurm, pbs, sge, lsf) whose
+    worker jobs the study's `cluster:` settings describe; `notify(line)` hears of those jobs.
     Refuses to start (DoeError) when the output's file system has less free space than the
-    largest finished run used, or than `min_free_gb` (default: the study's `min_free_gb`)."""
+    largest finished run used, or than `min_free_gb` (default: the study's `min_free_gb`), and
+    when the backend or its settings are wrong, before anything is submitted."""
+    batch = batch_jobs(study, backend, notify)
     runs = expand(study)
     remove_stale_temp(study.output)
     selected = parse_only(only, study)
@@ -94,7 +100,7 @@ def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None
     if progress is not None:
         progress.start(len(payloads))
     allow_runs()
-    rows = iter(execute_all(payloads, backend, jobs, timeout or study.spec.timeout_s))
+    rows = iter(execute_all(payloads, backend, jobs, timeout or study.spec.timeout_s, batch))
     try:
         for row in rows:
             _finished(study, row, kept, specs, summary, progress)
@@ -104,6 +110,21 @@ def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None
         remove_stale_temp(study.output)  # what the stopped runs were writing
         raise
     return summary
+
+
+def batch_jobs(study, backend: str, notify=None) -> BatchJobs | None:
+    """The worker jobs of a batch-scheduler backend (None for local and dask://), checked."""
+    if backend == "local" or backend.startswith("dask://"):
+        return None
+    if backend not in batch_backends():
+        raise DoeError(f"unknown backend {backend!r}{did_you_mean(backend, BACKENDS)} (use "
+                       f"{', '.join(BACKENDS)} or dask://HOST:PORT)")
+
+    def where(key: str) -> str:
+        return study.error(("cluster", key), "").format().rstrip(": ")
+    check_cluster(backend, study.spec.cluster, where)
+    return BatchJobs(backend, study.spec.cluster, study.output / "cluster-logs",
+                     notify or (lambda line: None))
 
 
 def _check_disk(study, min_free_gb: float | None) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import signal
 import sys
 from collections import Counter
@@ -51,8 +52,12 @@ def _sigterm_stops_like_ctrl_c():
 @click.argument("study", type=click.Path(dir_okay=False))
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
               help="runs at once (default: all cores)")
-@click.option("--backend", default="local", show_default=True,
-              help="local, or dask://HOST:PORT for a Dask scheduler")
+@click.option("--backend", default=None,
+              help="local (default), dask://HOST:PORT for a Dask scheduler, or slurm, pbs, sge, "
+                   "lsf: worker jobs on a batch scheduler (the study's `cluster:` section)")
+@click.option("--cluster", "cluster_options", multiple=True, metavar="KEY=VALUE",
+              help="a `cluster:` setting for this run, e.g. --cluster walltime=02:00:00 "
+                   "--cluster jobs=20 (repeatable)")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
               help="seconds per run before it is stopped and marked timeout")
 @click.option("--retry-failed", is_flag=True, help="run again the runs that failed or timed out")
@@ -60,21 +65,23 @@ def _sigterm_stops_like_ctrl_c():
 @click.option("--min-free-gb", type=click.FloatRange(min=0), default=None,
               help="free space (GB) the output's disk must have before runs start (default: "
                    "the study's min_free_gb, and at least what the largest finished run used)")
-def run(study, jobs, backend, timeout, retry_failed, only, min_free_gb):
+def run(study, jobs, backend, cluster_options, timeout, retry_failed, only, min_free_gb):
     """Run every dataset of the study through SfM; finished runs are skipped."""
     from runners.study_runner import run_study
 
     from ..core.cpus import default_jobs
     from .progress import study_progress
 
-    loaded = load_study(study)
+    loaded = with_cluster_options(load_study(study), cluster_options)
+    backend = backend or loaded.spec.cluster.backend or "local"
     sequential = loaded.spec.design.type == "sequential"
     if sequential and only:
-        raise click.UsageError("--only runs a subset of a fixed design; a sequential design "
+        raise DoeError("--only runs a subset of a fixed design; a sequential design "
                                "chooses its own runs")
     on_terminal = sys.stdout.isatty() and sys.stderr.isatty()
     options = dict(jobs=jobs or default_jobs(), backend=backend, timeout=timeout,
-                   retry_failed=retry_failed, only=only, min_free_gb=min_free_gb)
+                   retry_failed=retry_failed, only=only, min_free_gb=min_free_gb,
+                   notify=lambda line: click.echo(line, err=True))
     with _sigterm_stops_like_ctrl_c() as terminated:
         try:
             if sequential:
@@ -94,6 +101,30 @@ def run(study, jobs, backend, timeout, retry_failed, only, min_free_gb):
     if summary.failures:
         click.echo(f"Details: doe status {study} --failed; each run's log is "
                    f"{loaded.output / 'runs'}/<run id>/sfm.log")
+
+
+def with_cluster_options(loaded, pairs: tuple[str, ...]):
+    """The study with `--cluster KEY=VALUE` settings over its `cluster:` section (a
+    list-valued key takes VALUE as one more item); a bad key or value is a usage error."""
+    from pydantic import ValidationError
+
+    from ..core.schema import ClusterSpec
+
+    if not pairs:
+        return loaded
+    settings = loaded.spec.cluster.model_dump()
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or key not in ClusterSpec.model_fields:
+            raise DoeError(f"--cluster {pair}: give KEY=VALUE with KEY one of "
+                                   f"{', '.join(ClusterSpec.model_fields)}")
+        settings[key] = settings[key] + [value] if isinstance(settings[key], list) else value
+        try:
+            ClusterSpec.model_validate(settings)
+        except ValidationError as error:
+            raise DoeError(f"--cluster {pair}: {error.errors()[0]['msg']}") from None
+    spec = loaded.spec.model_copy(update={"cluster": ClusterSpec.model_validate(settings)})
+    return dataclasses.replace(loaded, spec=spec)
 
 
 def _run_sequential(loaded, on_terminal: bool, options: dict):
@@ -151,9 +182,23 @@ def status(study, show_failed):
     counts = Counter(table["status"])
     click.echo(f"{loaded.name}: {len(table)} runs — " + ", ".join(
         f"{counts[s]} {s}" for s in ("ok", "no-model", "failed", "timeout", "pending")))
+    for line in cluster_lines(loaded.output):
+        click.echo(line)
     if show_failed:
         for line in failed_lines(table, list(loaded.factors)):
             click.echo(line)
+
+
+def cluster_lines(output) -> list[str]:
+    """What a `doe run` on a batch scheduler going on now reports of its jobs and runs."""
+    from runners.processes.cluster import STATE_FILE, job_line, read_cluster_state
+
+    state = read_cluster_state(output / STATE_FILE)
+    if state is None:
+        return []
+    return [f"On the cluster ({state['age']:.0f} s ago): {job_line(state)}; runs: "
+            f"{state['runs_running']} running, {state['runs_queued']} queued "
+            f"(workers' logs: {output / 'cluster-logs'})"]
 
 
 def failed_lines(table, factors: list[str]) -> list[str]:

@@ -209,6 +209,29 @@ class DesignSpec(Strict):
                             "tied with the best, or from every cell")
 
 
+class ClusterSpec(Strict):
+    """Worker jobs on a batch scheduler (`doe run --backend slurm|pbs|sge|lsf`): each job is
+    one Dask worker that makes `cores` runs at once; between `minimum_jobs` and `jobs` of
+    them are queued as the study needs them."""
+
+    backend: Literal["slurm", "pbs", "sge", "lsf"] | None = Field(
+        None, description="the scheduler (`doe run --backend` names it too)")
+    queue: str | None = Field(None, description="partition (Slurm) or queue")
+    account: str | None = Field(None, description="account (project) charged for the jobs")
+    cores: int = Field(1, ge=1, description="cores per worker job: the runs it makes at once")
+    memory: str = Field("4GB", pattern=r"^\d+(\.\d+)?\s*[KMGT]i?B$",
+                        description="memory per worker job, e.g. 16GB")
+    walltime: str | None = Field(None, pattern=r"^(\d+-)?\d+(:\d{2}){0,2}$",
+                                 description="time limit per worker job, e.g. 02:00:00")
+    jobs: int = Field(1, ge=1, description="most worker jobs at once")
+    minimum_jobs: int = Field(0, ge=0, description="worker jobs kept while runs remain")
+    job_extra: list[str] = Field(default_factory=list, description="more scheduler "
+                                 "directives, e.g. ['--qos=low'] (Slurm's #SBATCH lines)")
+    prologue: list[str] = Field(default_factory=list, description="shell lines a job runs "
+                                "before its worker starts (module load …, a venv's activate)")
+    python: str | None = Field(None, description="the nodes' Python (default: this one)")
+
+
 class StudyFile(Strict):
     """A sfm-doe study: the design, the SfM settings, the analyses."""
 
@@ -230,3 +253,5 @@ class StudyFile(Strict):
         default_factory=list, description="cells added to the design by `doe augment`")
     min_free_gb: float | None = Field(None, ge=0, description="free space the output's file "
                                       "system must have before runs start (GB)")
+    cluster: ClusterSpec = Field(default_factory=ClusterSpec, description="worker jobs on a "
+                                 "batch scheduler (doe run --backend slurm)")
