@@ -176,6 +176,13 @@ def _bar_set(ax, x, heights, errors, width, j: int, name: str, hatched: bool = T
     return Patch(facecolor=face, edgecolor="0", hatch=hatch or None, label=name)
 
 
+def _upright_label_room(labels: list[str], fontsize: float) -> float:
+    """Roughly how far (inches) the longest of `labels` reaches when set vertically (a
+    character is about 0.6 em wide): room for it below the chart, so that `style.to_png` finds
+    the whole chart on its canvas instead of drawing it twice more to measure it."""
+    return max(map(len, labels), default=0) * 0.6 * fontsize / 72
+
+
 @style.styled
 def grouped_bars(summary: pd.DataFrame, response: str, set_names: list[str]):
     """Mean response of every configuration (x), one bar per image set (hatched and shaded
@@ -184,8 +191,11 @@ def grouped_bars(summary: pd.DataFrame, response: str, set_names: list[str]):
     `summary` has columns `configuration`, `set`, `mean`, `std` (configurations in order)."""
     configs = list(dict.fromkeys(summary["configuration"]))
     x, width = np.arange(len(configs), dtype=float), 0.8 / len(set_names)
+    crowded = len(configs) > 24
+    label_size = 5 if len(configs) > 48 else 6.5
+    below = style.SPARE + (_upright_label_room(configs, label_size) if crowded else 0.0)
     fig, axes = style.new_figure(min(16.0, max(6.0, 0.16 * len(configs) * len(set_names) + 1.5)),
-                                 3.4)
+                                 3.4, below=below)
     ax = axes[0, 0]
     handles = []
     for j, name in enumerate(set_names):
@@ -195,9 +205,8 @@ def grouped_bars(summary: pd.DataFrame, response: str, set_names: list[str]):
                                 part["std"].to_numpy(float), width, j, name,
                                 len(configs) * len(set_names) <= HATCHED_BARS
                                 or len(set_names) > len(style.BAR_GREYS)))
-    crowded = len(configs) > 24
     ax.set_xticks(x, configs, rotation=90 if crowded else 40, ha="center" if crowded else "right",
-                  fontsize=5 if len(configs) > 48 else 6.5)
+                  fontsize=label_size)
     ax.set_ylabel(response)
     ax.set_xlim(-0.6, len(configs) - 0.4)
     ax.autoscale_view(scalex=False)
