@@ -85,9 +85,10 @@ BLOCKS = {"binomial": _binomial_blocks, "mixed": _mixed_blocks, "art": _art_bloc
 def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full",
                   goals: dict | None = None) -> Section:
     """The subsection of a response fitted by a model other than anovan, or a constant one;
-    the main-effects and comparison-interval figures but at `detail` "brief", the gain chart
-    only at "full" (analysis.report.response.DETAILS); `goals`: the selection's, for which
-    level is best."""
+    its figures as `detail` asks (analysis.report.response.DETAILS): at "full" main effects,
+    comparison intervals and gains, at "standard" the comparison intervals (the main effects
+    where the model has none), at "brief" none; `goals`: the selection's, for which level is
+    best."""
     response = analysed.response
     section = Section(response, anchor=anchor)
     meaning = RESPONSES.get(response)
@@ -97,7 +98,9 @@ def model_section(anchor: str, analysed, alpha: float, *, detail: str = "full",
         return section.add(Paragraph(analysed.constant, "note"))
     section.add(*BLOCKS[analysed.kind](analysed, alpha))
     if detail != "brief":
-        section.add(main_effects_block(analysed, alpha),
-                    comparison_block(analysed, goal_of(response, goals or {})))
+        intervals = comparison_block(analysed, goal_of(response, goals or {}))
+        if detail == "full" or intervals is None:
+            section.add(main_effects_block(analysed, alpha))
+        section.add(intervals)
     return section.add(*gain_blocks(analysed, alpha, figure=detail == "full"))
 

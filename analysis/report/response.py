@@ -124,9 +124,13 @@ DETAILS = ("full", "standard", "brief")
 """How many figures a response's subsection draws (every table is in each):
 
 - full (the key analysis, the one the selection uses): all of them;
-- standard (the other analyses in the report's body): main effects and comparison intervals
-  (no gain chart, interaction plots, per-configuration bars or residual plots; their tables
-  stay);
+- standard (the other analyses in the report's body): the comparison intervals (no main
+  effects, gain chart, interaction plots, per-configuration bars or residual plots; their
+  tables stay). These analyses check the key one's conclusions on other rows or models; the
+  comparison-interval chart draws the same marginal means as the main-effects chart, with
+  each level's verdict against the best, so the second chart added only a scale shared by
+  the factors, and cost a tenth of the demo report's CPU time. A model without comparison intervals (ART's ranks)
+  keeps its main-effects chart instead;
 - brief (an appendix analysis, one image set's): none — its tables (ANOVA, marginal means with
   letters and each level's verdict against the best, gains, diagnostics) answer the appendix's
   question, whether the key analysis holds set by set, and its figures were most of the
@@ -150,7 +154,7 @@ def response_section(anchor: str, analysed, rows, spec, report: ReportInput, *,
         section.add(table(fit.error_split, "Error split into lack of fit and pure error.",
                           formats={"p": p_value}))
     section.add(*[Paragraph(w, "note") for w in fit.warnings])
-    if detail != "brief":
+    if detail == "full":
         section.add(Figure(to_png(figures.main_effects(analysed.comparisons, response,
                                                        fit.df_error)),
                            "Main effects: population marginal means with 95 % confidence "
