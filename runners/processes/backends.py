@@ -9,7 +9,7 @@ dask.distributed's own scheduler.
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 
@@ -44,14 +44,16 @@ def _client_for(address: str):
 def _run_on(client, payloads: list[dict], timeout: float | None,
             watch=None) -> Iterator[dict]:
     """Submit every run to `client`'s scheduler and yield the rows as they finish; a run whose
-    workers died more often than the scheduler allows is a failed row saying so. `watch`: a
-    context manager factory given a function that counts the runs not finished yet."""
+    workers died more often than the scheduler allows is a failed row saying so. The runs
+    take the locks of their shared work from that scheduler. `watch`: a context manager
+    factory given a function that counts the runs not finished yet."""
     from contextlib import nullcontext
 
+    address = client.scheduler.address
     futures, finished = {}, False
     try:
-        futures = {client.submit(run_isolated, payload, timeout, pure=False,
-                                 key=f"sfm-run-{payload.run_id}"): payload
+        futures = {client.submit(run_isolated, replace(payload, lock_scheduler=address),
+                                 timeout, pure=False, key=f"sfm-run-{payload.run_id}"): payload
                    for payload in payloads}
         with (watch or (lambda remaining: nullcontext()))(
                 lambda: sum(not future.done() for future in list(futures))):

@@ -21,7 +21,7 @@ from .dataset import camera_prior, prepare_images
 from .metrics import NAN, accuracy_metrics, sfm_metrics
 from .payload import GroundTruth, RunPayload
 from .sfm import CameraPrior, cam_from_world_poses, load_model, run_sfm
-from .shared_work import COST_BASIS, Seconds, SharedLedger
+from .shared_work import COST_BASIS, Seconds, SharedLedger, lock_through_scheduler
 
 ACCURACY_KEYS = ("center_error", "center_error_rel", "rotation_error_deg",
                  "pct_within_threshold", "num_aligned")
@@ -140,6 +140,7 @@ def child_main(payload: RunPayload, connection) -> None:
     if payload.fail_for_test:
         os.abort()  # a stand-in for a crash inside pycolmap, used by the failure tests
     time.sleep(payload.sleep_for_test)  # a stand-in for a hung run (timeout tests)
+    lock_through_scheduler(payload.lock_scheduler)
     try:
         row = execute(payload)
     except Exception as error:  # recorded as the run's status; the study goes on

@@ -136,11 +136,30 @@ def _make(entry: Path, make: Maker) -> Seconds:
     return cost
 
 
+# Where the locks live. On one machine: flock on the entry's lock file. On a cluster (Dask
+# workers on several nodes, the cache on NFS or Lustre, whose file locks do not reliably hold
+# across nodes): the Dask scheduler of the study, as a distributed.Lock named by the lock
+# file's path. A run that dies holding one loses it when its lease times out (distributed's
+# `locks.lease-timeout`, 30 s), as a dead process's flock goes with its file descriptor.
+_SCHEDULER: dict = {}
+
+
+def lock_through_scheduler(address: str | None) -> None:
+    """Make this process's entry locks the Dask scheduler's at `address` (None: flock)."""
+    _SCHEDULER.clear()
+    if address:
+        _SCHEDULER["address"] = address
+
+
 @contextmanager
 def entry_lock(path: Path, wait: bool):
-    """Hold an exclusive flock on `path` (yields True), or yield False when another process
-    holds it and `wait` is False. The lock goes with the file descriptor, so a run that dies
-    releases it."""
+    """Hold an exclusive lock on `path` (yields True), or yield False when another process
+    holds it and `wait` is False: a flock, which goes with the file descriptor, so a run that
+    dies releases it; or the scheduler's lock (see above)."""
+    if "address" in _SCHEDULER:
+        with _scheduler_lock(str(path), wait) as held:
+            yield held
+        return
     path.parent.mkdir(parents=True, exist_ok=True)
     descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     try:
@@ -155,3 +174,18 @@ def entry_lock(path: Path, wait: bool):
             fcntl.flock(descriptor, fcntl.LOCK_UN)
     finally:
         os.close(descriptor)
+
+
+@contextmanager
+def _scheduler_lock(name: str, wait: bool):
+    from distributed import Client, Lock
+
+    if "client" not in _SCHEDULER:  # one connection per run process, made when first needed
+        _SCHEDULER["client"] = Client(_SCHEDULER["address"], timeout="30s")
+    lock = Lock(name)
+    held = bool(lock.acquire(blocking=wait))
+    try:
+        yield held
+    finally:
+        if held:
+            lock.release()

@@ -77,3 +77,29 @@ def test_a_missing_sbatch_is_one_error(tmp_path, capsys, monkeypatch):
     assert main(["run", path]) != 0
     assert "sbatch not found on PATH" in capsys.readouterr().err
     assert not (load_study(path).output / "results").exists()
+
+
+def test_shared_work_locks_can_live_in_the_dask_scheduler(tmp_path):
+    """On a cluster the entry locks are the scheduler's, not flock on a shared file system:
+    held by one, refused to another without waiting, free again once released."""
+    from distributed import LocalCluster
+
+    from runners.steps import shared_work
+    from runners.steps.shared_work import entry_lock, lock_through_scheduler
+
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster:
+        lock_through_scheduler(cluster.scheduler_address)
+        try:
+            entry = tmp_path / "image.png.lock"
+            with entry_lock(entry, wait=False) as held:
+                assert held
+                with entry_lock(entry, wait=False) as again:
+                    assert not again
+            with entry_lock(entry, wait=False) as after:
+                assert after
+            assert not entry.exists()  # no lock file: the scheduler held it
+        finally:
+            client = shared_work._SCHEDULER.get("client")
+            if client is not None:
+                client.close()
+            lock_through_scheduler(None)

@@ -75,6 +75,12 @@ def test_a_twelve_run_study_on_slurm_gives_the_local_rows(slurm, tmp_path, capsy
     rows = _rows(on_slurm)
     assert len(rows) == 12 and (rows["status"] == "ok").all()
     pd.testing.assert_frame_equal(rows, _rows(local))
+    # the runs on the workers took their shared-work locks from the Dask scheduler: each
+    # shared entry (HIST's enhanced images and its reference) was still made once, as locally
+    def made(path):
+        rows = read_results(load_study(path).output)
+        return rows.groupby(["EN", "SET"])["enhanced_here"].sum().to_dict()
+    assert made(on_slurm) == made(local) and made(on_slurm)[("HIST", "a")] == 7
     assert list((load_study(on_slurm).output / "cluster-logs").glob("*.err"))
     assert not slurm.jobs()  # every worker job is gone once the study is done
 
