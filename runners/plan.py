@@ -11,7 +11,8 @@ from doe.core.grid import content_hash
 from doe.core.images import image_size, read_grey
 from doe.core.paths import enhanced_cache, run_dir
 from doe.core.runspec import RunSpec
-from doe.core.sets import list_images, materialize_synthetic, set_images, synthetic_stacks
+from doe.core.sets import (list_images, materialize_synthetic, materialize_video, set_images,
+                           synthetic_stacks)
 from doe.core.stacks import ViewStack
 from runners.steps.dataset import camera_params_from_spec
 from runners.steps.payload import GroundTruth, RunPayload
@@ -43,10 +44,15 @@ def kept_enhancements(output: Path):
 
 
 def materialize_sets(study, runs, *, jobs: int = 1) -> None:
-    """Generate every synthetic set and fuse every stack set the runs need, once, before any
-    run starts (`jobs` views fused in parallel)."""
+    """Generate every synthetic set, fuse every stack set and extract every video set's frames
+    the runs need, once, before any run starts (`jobs` views fused in parallel). Loading the
+    study extracted the frames already; this puts them back if the cache lost them since."""
     seen = set()
     for run in runs:
+        image_set = study.sets[run.spec.set]
+        if image_set.is_video and run.spec.images not in seen:
+            seen.add(run.spec.images)
+            materialize_video(study.output, image_set.video, image_set.frames)
         params = run.spec.synthetic
         if params is not None and run.spec.images not in seen:
             seen.add(run.spec.images)

@@ -18,7 +18,7 @@ from . import registry
 from .levels import Factor, Level, as_level_list
 from .placed import cell_replicates
 from .runspec import MethodSpec, RunSpec
-from .sets import set_fingerprint, synthetic_params
+from .sets import set_fingerprint, synthetic_params, with_set_defaults
 
 # Bump when the runner changes what a run computes (metrics, SfM calls).
 RUNNER_VERSION = "2"
@@ -119,6 +119,7 @@ def resolve_cell(study, levels: dict[str, str], set_name: str | None = None) -> 
         synthetic.update(level.synthetic)
     set_name = set_level.value if set_level else (set_name or next(iter(study.sets)))
     image_set = study.sets[set_name]
+    sfm = with_set_defaults(sfm, image_set)   # e.g. sequential matching for a video's frames
     if image_set.reference_image and method.uses_set_reference:
         params.setdefault("reference_image", image_set.reference_image)
     return RunSpec(

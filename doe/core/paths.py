@@ -6,6 +6,7 @@ paths built from names that must stay inside it.
       runs/<run id>/               a run's images, log, config.json and largest model
       sets/<fingerprint>/          generated synthetic sets
       cache/fused/<key>/           fused views of a stack set (<view>.png), one folder per fusion
+      cache/frames/<fingerprint>/  frames chosen from a video set's clip, with frames.json
       cache/enhanced/<key>/        enhanced images, kept while a pending run can use them
       cache/features/<key>/        shared SIFT databases, likewise
       cache/image_check.json       verdicts of `doe validate` on each image, by content hash
@@ -42,6 +43,10 @@ def enhanced_cache(output: Path) -> Path:
 
 def fused_cache(output: Path) -> Path:
     return Path(output) / "cache" / "fused"
+
+
+def frames_cache(output: Path) -> Path:
+    return Path(output) / "cache" / "frames"
 
 
 def cache_dir(output: Path) -> Path:

@@ -41,11 +41,30 @@ class CameraSpec(Strict):
                                                "camera per size instead of one for the set")
 
 
+class FramesSpec(Strict):
+    """Which frames of a video set's clip become its images: a sampling (`every` or `count`),
+    then optionally blur rejection (`select: sharp`) and keyframes by overlap."""
+
+    every: Union[int, float, str] | None = Field(None, description="'0.5s': one frame per interval of "
+                                          "seconds; 3: every third frame")
+    count: int | None = Field(None, ge=2, description="this many frames spread evenly over "
+                              "the clip")
+    select: Literal["sharp"] | None = Field(None, description="sharp: drop blurred frames "
+                                            "(variance of the Laplacian)")
+    sharpness: float | None = Field(None, gt=0, lt=1, description="select: sharp: drop a frame "
+                                    "under this share of its neighbours' median (default 0.5)")
+    overlap: float | None = Field(None, gt=0, lt=1, description="keep a frame when the share of "
+                                  "the last kept frame's tracked features would fall under this")
+
+
 class ImageSetSpec(Strict):
-    """An image set: a folder of images, or a synthetic scene."""
+    """An image set: a folder of images, a synthetic scene, or frames of a video clip."""
 
     path: str | None = Field(None, description="folder of images, relative to the study file")
     synthetic: SyntheticSpec | None = None
+    video: str | None = Field(None, description="a video clip, relative to the study file: its "
+                              "frames (see `frames`) are the set's images")
+    frames: FramesSpec | None = Field(None, description="video: which frames to keep")
     camera: CameraSpec | None = None
     ground_truth: str | None = Field(None, description="COLMAP model folder with known poses")
     reference_image: str | None = Field(None, description="reference image for HIST")

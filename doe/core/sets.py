@@ -1,9 +1,13 @@
-"""Image sets of a study: a folder of images, a folder of focus stacks (`stacks`), or a synthetic
-scene generated once and cached (the macro presets generate focus stacks).
+"""Image sets of a study: a folder of images, a folder of focus stacks (`stacks`), a synthetic
+scene generated once and cached (the macro presets generate focus stacks), or frames chosen from
+a video clip and written once into the cache (`video`; then `folder` and `images` are those
+frames, so the set is used like a folder set).
 
 A set's fingerprint goes into every run id: for a folder, the names and content hashes of its
 images (of a stack set: every view's frames, ``stacks:…``); for a synthetic set, its normalised generator parameters and the generator's version
-(the images are a pure function of those).
+(the images are a pure function of those); for a video set, the clip's content hash, the
+normalised frame selection and the frame chooser's version (``video:…``; the frames are a pure
+function of those, so neither the clip's file name nor the set's name moves a run id).
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import registry
-from .paths import sets_dir
+from .paths import frames_cache, sets_dir
 from .stacks import ViewStack, stacks_from_subfolders
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff", ".bmp")
@@ -31,6 +35,19 @@ class ImageSet:
     description: str | None = None
     images: tuple[str, ...] = field(default=())  # file names, for folder sets
     stacks: tuple[ViewStack, ...] = field(default=())  # views of a folder stack set
+    video: Path | None = None           # the clip of a video set (folder: its chosen frames)
+    frames: dict | None = None          # a video set's normalised frame selection
+
+    @property
+    def is_video(self) -> bool:
+        return self.video is not None
+
+    @property
+    def sfm_defaults(self) -> dict:
+        """SfM options this set's runs use unless the study says otherwise: a video's frames
+        overlap their neighbours in time order, so matching each with the next ones
+        (sequential) finds the pairs that exhaustive matching would at a fraction of the cost."""
+        return {"matcher": "sequential"} if self.is_video else {}
 
     @property
     def is_synthetic(self) -> bool:
@@ -72,7 +89,40 @@ def synthetic_fingerprint(params: dict) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
+def video_fingerprint(video: Path, selection: dict) -> str:
+    from .video import FRAMES_VERSION
+
+    blob = json.dumps({"video": file_digest(Path(video)), "frames": selection,
+                       "chooser": FRAMES_VERSION}, sort_keys=True)
+    return "video:" + hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def video_frames_folder(output: Path, video: Path, selection: dict) -> Path:
+    """Where a clip's frames under a selection are (or will be) written."""
+    return frames_cache(output) / video_fingerprint(video, selection).split(":", 1)[1]
+
+
+def materialize_video(output: Path, video: Path, selection: dict) -> tuple[Path, list[str]]:
+    """(folder, frame names) of a clip's chosen frames, extracted on first use (VideoError when
+    the clip does not decode or the selection keeps fewer than two frames)."""
+    from .video import extract_frames
+
+    folder = video_frames_folder(output, video, selection)
+    return folder, extract_frames(Path(video), selection, folder)
+
+
+def with_set_defaults(sfm: dict, image_set: ImageSet) -> dict:
+    """`sfm` with the set's defaults for what it leaves open. A `pairing:` group without a
+    `matcher` was checked as the exhaustive matcher's options, so it keeps exhaustive."""
+    defaults = image_set.sfm_defaults
+    if "matcher" in defaults and ("matcher" in sfm or "pairing" in sfm):
+        defaults = {k: v for k, v in defaults.items() if k != "matcher"}
+    return {**defaults, **sfm}
+
+
 def set_fingerprint(image_set: ImageSet, synthetic_overrides: dict | None = None) -> str:
+    if image_set.is_video:
+        return video_fingerprint(image_set.video, image_set.frames)
     if image_set.is_synthetic:
         return "synthetic:" + synthetic_fingerprint(synthetic_params(image_set, synthetic_overrides))
     digest = hashlib.sha256()

@@ -25,9 +25,10 @@ from .levels import (ROLES, Factor, LevelError, continuous_levels, level_value, 
 from .paths import cache_dir
 from .placed import placed_values
 from .schema import ConstraintSpec, FactorSpec, StudyFile
-from .sets import ImageSet, list_images
+from .sets import ImageSet, list_images, materialize_video
 from .stacks import StackError, find_stacks
 from .validation import first_error
+from .video import VideoError, normalise_selection, open_video
 from .yamlio import format_path, line_of, load_yaml
 
 
@@ -79,8 +80,7 @@ def load_study(path: str | Path, *, check_images: bool = True) -> Study:
 
 def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> ImageSet:
     where = ("sets", name)
-    if (raw.path is None) == (raw.synthetic is None):
-        raise study.error(where, "an image set has either `path` (a folder) or `synthetic`")
+    _check_source_keys(study, where, raw)
     camera = _camera(study, where, raw.camera)
     common = dict(name=name, camera=camera, reference_image=raw.reference_image,
                   description=raw.description,
@@ -94,6 +94,8 @@ def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> I
                               "`stack`/`pattern` describe a folder; a synthetic macro preset "
                               "(macro_coin, macro_figurine) generates stacks by itself")
         return ImageSet(synthetic=_synthetic_params(study, where, raw.synthetic), **common)
+    if raw.video is not None:
+        return _video_set(study, where, (base / raw.video).resolve(), raw, common)
     folder = (base / raw.path).resolve()
     if raw.stack or raw.pattern:
         return _stack_set(study, where, folder, raw, check_images, common)
@@ -104,6 +106,45 @@ def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> I
                           f"{raw.reference_image!r} is not an image of {folder}"
                           f"{did_you_mean(raw.reference_image, images)}")
     return ImageSet(folder=folder, images=tuple(images), **common)
+
+
+def _check_source_keys(study: Study, where: tuple, raw) -> None:
+    """A set has exactly one source — path, synthetic or video — and only the keys it uses."""
+    given = [key for key in ("path", "synthetic", "video") if getattr(raw, key) is not None]
+    if not given:
+        raise study.error(where, "an image set has `path` (a folder), `synthetic` or `video`")
+    if "video" in given and len(given) > 1:
+        other = next(key for key in given if key != "video")
+        raise study.error(where + ("video",), f"a set has one source: `video` (a clip) or "
+                          f"`{other}`, not both")
+    if len(given) > 1:
+        raise study.error(where, "an image set has either `path` (a folder) or `synthetic`")
+    if raw.frames is not None and raw.video is None:
+        raise study.error(where + ("frames",), "`frames` chooses the frames of a `video`; "
+                          "this set has none")
+    if raw.video is not None and (raw.stack or raw.pattern):
+        raise study.error(where + ("stack" if raw.stack else "pattern",),
+                          "`stack`/`pattern` describe a folder of focus stacks, not a video")
+
+
+def _video_set(study: Study, where: tuple, video: Path, raw, common: dict) -> ImageSet:
+    """The clip's chosen frames, extracted into the study's cache once (and read from it after:
+    like the image checks, loading a study reads what its runs will use, so a clip that does
+    not decode or a selection that keeps too few frames is found before any run starts)."""
+    try:
+        selection = normalise_selection(raw.frames.model_dump() if raw.frames else None)
+        open_video(video).release()
+        folder, names = materialize_video(study.output, video, selection)
+    except VideoError as error:
+        key = tuple(error.key.split("."))
+        if key[0] == "frames" and raw.frames is None:
+            key = ("video",)
+        raise study.error(where + key, str(error)) from None
+    if raw.reference_image and raw.reference_image not in names:
+        raise study.error(where + ("reference_image",),
+                          f"{raw.reference_image!r} is not one of the frames kept from {video}"
+                          f"{did_you_mean(raw.reference_image, names)}")
+    return ImageSet(folder=folder, images=tuple(names), video=video, frames=selection, **common)
 
 
 def _stack_set(study: Study, where: tuple, folder: Path, raw, check_images: bool,

@@ -57,10 +57,10 @@ CASES = [
     ("s2: {path: images}", "s2: {path: missing}",
      "4: sets.s2.path: no such folder: {tmp}/missing"),
     ("s2: {path: images}", "s2: {folder: images}",
-     "4: sets.s2.folder: unknown key 'folder' (allowed: path, synthetic, camera, ground_truth, "
-     "reference_image, description, stack, pattern)"),
+     "4: sets.s2.folder: unknown key 'folder' (allowed: path, synthetic, video, frames, camera, "
+     "ground_truth, reference_image, description, stack, pattern)"),
     ("s2: {path: images}", "s2: {}",
-     "4: sets.s2: an image set has either `path` (a folder) or `synthetic`"),
+     "4: sets.s2: an image set has `path` (a folder), `synthetic` or `video`"),
     ("name: t", "name: t\nreplicates: 0",
      "2: replicates: input should be greater than or equal to 1"),
     ("name: t", "name: t\nsfm: {extraction: {sift: {max_num_featres: 10}}}",
