@@ -23,6 +23,7 @@ from doe.core.runspec import RunSpec
 
 from .kept import KeptWork
 from .steps.dataset import SFM_IMAGE_SUFFIX
+from .steps.sfm import EXTRACTION_DEFAULTS
 
 # the parts of a run spec that decide the features: not the seed, matching or mapping options
 _IMAGE_KEYS = ("method", "channel", "pyramid", "synthetic", "images", "camera", "fusion")
@@ -43,7 +44,8 @@ def feature_key(spec: RunSpec) -> str:
     # sets, so other keys stay what they were
     return content_hash({**{k: data[k] for k in _IMAGE_KEYS if k in data}, "sfm": sfm,
                          "runner": RUNNER_VERSION, "pycolmap": pycolmap.__version__,
-                         "image_suffix": SFM_IMAGE_SUFFIX}, 24)
+                         "image_suffix": SFM_IMAGE_SUFFIX,
+                         "extraction_defaults": EXTRACTION_DEFAULTS}, 24)
 
 
 def kept_features(output: Path):

@@ -51,6 +51,39 @@ def stored_statuses(output: Path) -> dict[str, str]:
     return statuses
 
 
+# Results stored before runs extracted at the prepared image size, with 16384 SIFT detections
+# by default, hold no `extraction_max_image_size`. pycolmap's defaults bounded them where the
+# images were over 3200 px (silently downscaled) or a run found 8192 detections in an image
+# (the old cap; it keeps at least 8192 keypoints, so a mean under half of it is taken to be
+# clear of it). Those results would not be what the same run computes now: they are re-run.
+# The others keep their result; their run ids never changed.
+_OLD_RESIZE_PX, _OLD_CAP_MEAN = 3200, 4096
+
+
+def bounded_by_old_defaults(row: dict) -> bool:
+    """True for a stored result that pycolmap's old extraction defaults bounded (see above)."""
+    if row.get("extraction_max_image_size") is not None or row.get("status") not in (
+            "ok", "no-model"):
+        return False
+    size = max(float(row.get("width") or 0), float(row.get("height") or 0))
+    features = float(row.get("mean_features") or 0)
+    return size > _OLD_RESIZE_PX or features >= _OLD_CAP_MEAN
+
+
+def stale_results(output: Path) -> set[str]:
+    """Run ids whose stored result the old extraction defaults bounded: to run again."""
+    stale = set()
+    for path in sorted(results_dir(output).glob("*.parquet")):
+        names = pq.read_schema(path).names
+        if "extraction_max_image_size" in names:
+            continue
+        wanted = [c for c in ("status", "width", "height", "mean_features") if c in names]
+        row = pq.read_table(path, columns=wanted).to_pylist()[0]
+        if bounded_by_old_defaults(row):
+            stale.add(path.stem)
+    return stale
+
+
 def read_results(output: Path) -> pd.DataFrame:
     """Every stored run result as one table (one row per run id)."""
     paths = sorted(results_dir(output).glob("*.parquet"))

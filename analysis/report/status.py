@@ -63,6 +63,31 @@ def failure_reasons(df: pd.DataFrame, factors: list[str]) -> pd.DataFrame:
                         ).reset_index()[columns]
 
 
+# responses a detection or match cap bounds from above when it is reached
+CAPPED = {"features_capped": ("SIFT detection cap (sfm.extraction.sift.max_num_features)",
+                              "mean_features, total_keypoints, pct_matched"),
+          "matches_capped": ("match cap per image pair (sfm.matching.max_num_matches)",
+                             "num_matches, num_inlier_matches")}
+
+
+def cap_notes(df: pd.DataFrame) -> list[str]:
+    """One sentence per cap that some finished run reached in some of its images or pairs:
+    how many runs, and the responses it bounds."""
+    notes = []
+    for column, (cap, responses) in CAPPED.items():
+        if column not in df:
+            continue
+        shares = pd.to_numeric(df[column], errors="coerce")
+        hit = int((shares > 0).sum())
+        if hit:
+            notes.append(f"In {hit} of {int(shares.notna().sum())} runs the {cap} was reached "
+                         f"(in {100 * float(shares[shares > 0].mean()):.0f} % of their images "
+                         f"or pairs, on average): {responses} are bounded by it there, so "
+                         f"they measure the cap, not the images. Raise it in the study's "
+                         f"`sfm:` section and run again.")
+    return notes
+
+
 def status_section(df: pd.DataFrame, factors: list[str], tables: dict) -> Section:
     state = progress(df)
     counts = pd.DataFrame({"status": list(state.counts), "runs": list(state.counts.values())})
@@ -72,6 +97,7 @@ def status_section(df: pd.DataFrame, factors: list[str], tables: dict) -> Sectio
     section = Section("Run status", anchor="status")
     section.add(Paragraph(state.sentence(), "lead"),
                 table(counts, "Runs by status.", rename={"share_pct": "share (%)"}))
+    section.add(*[Paragraph(note, "note") for note in cap_notes(df)])
     if reasons.empty:
         section.add(Paragraph("No run failed."))
     else:

@@ -21,6 +21,7 @@ from doe.core.responses import response as response_info
 from .document import Figure, Paragraph, Section, Table
 from .response import analysis_anchor
 from .sequence import cost_line
+from .status import cap_notes
 
 
 @dataclass
@@ -338,6 +339,7 @@ def _singular(analysed) -> bool:
 def _warnings(report, analyses: list[AnalysisOutcome], key: AnalysisOutcome | None,
               best_notes: list[str]) -> list[Paragraph]:
     lines = _dead_sets(report.table, report.set_factor) + _failed_runs(report.table)
+    lines += [Paragraph(note, "note", link="status") for note in cap_notes(report.table)]
     ordered = ([key] if key else []) + [a for a in analyses if a is not key]
     for outcome in ordered:
         lines += _analysis_warnings(outcome)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .alignment import matched_poses, umeyama
-from .sfm import cam_from_world_poses, database_counts
+from .sfm import cam_from_world_poses, capped_shares, database_counts
 
 NAN = float("nan")
 
@@ -15,13 +15,14 @@ NAN = float("nan")
 def sfm_metrics(outcome, num_images: int, pyramid: int) -> dict:
     """Metrics of the largest model; a run that reconstructs nothing is a result, not an error."""
     counts = database_counts(outcome.database)
+    caps = capped_shares(outcome.database, outcome.caps) if outcome.caps else {}
     model = outcome.largest()
     keypoints = counts["total_keypoints"]
     registered = model.num_reg_images() if model else 0
     points = model.num_points3D() if model else 0
     error = model.compute_mean_reprojection_error() if model and points else NAN
     return {
-        **counts,
+        **counts, **caps,
         "num_images": num_images,
         "num_models": len(outcome.models),
         "num_registered": registered,

@@ -13,9 +13,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pycolmap
 
 from doe.core.atomic import atomic_file
+from doe.core.images import image_size
 from doe.core.sfm_options import GROUPS, build_options
 
 from .shared_work import Seconds, entry_lock
@@ -25,6 +27,16 @@ PAIRING = {
     "sequential": pycolmap.match_sequential,
     "spatial": pycolmap.match_spatial,
 }
+
+
+@dataclass(frozen=True)
+class Caps:
+    """What bounded the run: SIFT detections per image, raw matches per pair, and the size
+    (px, longest side) images were extracted at."""
+
+    features: int
+    matches: int
+    image_size: int
 
 
 @dataclass
@@ -37,6 +49,7 @@ class SfmOutcome:
     # the run's cost on its own is its elapsed time plus these, so a configuration's measured
     # cost does not depend on the sharing
     saved_seconds: tuple[float, float] | None = None
+    caps: Caps | None = None
 
     @property
     def features_reused(self) -> bool:
@@ -80,6 +93,33 @@ def _options(sfm: dict, group: str, seed: int, num_threads: int = 1):
     return options
 
 
+# SIFT detections kept per image when the study does not say (pycolmap's own default is 8192).
+# Measured on the real 1280x720 underwater frames: 14 300-14 500 detections per frame (18 700
+# keypoints with their second orientations); 8192 kept 9 900 of them (keypoints -31 %), so the
+# response measured the cap. 16384 keeps them all; it is also where exhaustive matching on the
+# CPU stays affordable (its cost grows with the square of the features). Larger images can
+# reach it: the run row's `features_capped` says when they do, and the report warns.
+DEFAULT_MAX_FEATURES = 16384
+# what features kept for other runs were extracted under (runners.features keys them by it)
+EXTRACTION_DEFAULTS = f"prepared-size,max_num_features={DEFAULT_MAX_FEATURES}"
+
+
+def extraction_options(sfm: dict, seed: int, num_threads: int, largest: int):
+    """The extraction options of a run whose largest prepared image is `largest` px wide or
+    high: the study's, with the detection cap's default above, and — unless the study sets
+    `max_image_size` — extraction at the prepared size. pycolmap's default (-1) silently
+    downscales anything over 3200 px, so PYR 0 of a large photograph would be extracted at
+    about PYR 1's size and the PYR factor would measure the resize."""
+    options = _options(sfm, "extraction", seed, num_threads)
+    chosen = sfm.get("extraction") or {}
+    if "max_num_features" not in (chosen.get("sift") or {}):
+        options.sift.max_num_features = DEFAULT_MAX_FEATURES
+    if "max_image_size" not in chosen:
+        options.max_image_size = max(int(largest), 1)
+    options.use_gpu = False
+    return options
+
+
 def reader_options(camera: CameraPrior, sfm: dict):
     options = pycolmap.ImageReaderOptions()
     options.camera_model = sfm.get("camera_model", camera.model)
@@ -104,9 +144,10 @@ def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: 
     database.unlink(missing_ok=True)  # a half-written database from a killed run is discarded
     stages, cpu = {}, {}
 
+    largest = max(max(image_size(image_dir / name)) for name in image_names)
+    extraction = extraction_options(sfm, seed, num_threads, largest)
+
     def extract():
-        extraction = _options(sfm, "extraction", seed, num_threads)
-        extraction.use_gpu = False
         for names, prior in camera_groups or [(image_names, camera)]:
             # each call adds one camera shared by the images it extracts (CameraMode.SINGLE)
             _timed(stages, cpu, "extract", pycolmap.extract_features, database, image_dir,
@@ -136,7 +177,9 @@ def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: 
         models = _timed(stages, cpu, "map", pycolmap.incremental_mapping, database, image_dir,
                         sparse, options=mapping)
     return SfmOutcome(models=dict(models or {}), database=database, stage_seconds=stages,
-                      stage_cpu_seconds=cpu, saved_seconds=reused)
+                      stage_cpu_seconds=cpu, saved_seconds=reused,
+                      caps=Caps(extraction.sift.max_num_features, matching.max_num_matches,
+                                extraction.max_image_size))
 
 
 def _shared_extraction(shared: Path, database: Path, stages: dict, cpu: dict, extract):
@@ -185,6 +228,29 @@ def _reuse_features(shared: Path | None, database: Path, stages: dict, cpu: dict
         return None
     stages["extract"], cpu["extract"] = times["extract_s"], times["extract_cpu_s"]
     return times["extract_s"] - copied_wall, times["extract_cpu_s"] - copied_cpu
+
+
+def capped_shares(database: Path, caps: Caps) -> dict:
+    """The share of images whose SIFT detections reached the cap, and of matched pairs whose
+    raw matches reached theirs. A detection with two orientations is stored as two keypoints
+    at one location, so detections are counted as distinct keypoint locations; pycolmap keeps
+    whole scale levels until the cap is reached, so a capped image holds at least that many."""
+    db = pycolmap.Database.open(database)
+    try:
+        images = db.read_all_images()
+        detections = [len(np.unique(db.read_keypoints(image.image_id)[:, :2], axis=0))
+                      for image in images]
+        _, matches = db.read_all_matches()  # (pair ids, one (n, 2) array per pair)
+        counts = [len(pair) for pair in matches]
+    finally:
+        db.close()
+    return {"features_capped": _share(detections, caps.features),
+            "matches_capped": _share(counts, caps.matches),
+            "extraction_max_image_size": caps.image_size}
+
+
+def _share(counts: list[int], cap: int) -> float:
+    return float(np.mean([n >= cap for n in counts])) if counts else 0.0
 
 
 def database_counts(database: Path) -> dict:
