@@ -37,6 +37,9 @@ class Method:
     select_reference: Callable[..., int] | None = None
     # False for methods cheaper to recompute than to read back from the runner's cache
     cacheable: bool = True
+    # checks the values of params without an image, for methods whose values depend on the
+    # real image (a box inside it) and so cannot be tried on the tiny one `validate` uses
+    check: Callable[[dict], None] | None = None
 
     def defaults(self) -> dict[str, Any]:
         """Keyword parameters a study may set, with their defaults (``reference`` excluded)."""
@@ -63,6 +66,9 @@ class Method:
         import numpy as np
 
         self.check_params(params)
+        if self.check is not None:
+            self.check(params or {})
+            return
         self.apply(np.full((4, 4, 3), 0.5, dtype=np.float32), params)
 
     def apply(self, image, params: dict[str, Any] | None = None, *, reference=None):
@@ -76,7 +82,8 @@ METHODS: dict[str, Method] = {}
 
 
 def register(name: str, *, version: str, single_band: bool = False,
-             uses_set_reference: bool = False, select_reference=None, cacheable: bool = True):
+             uses_set_reference: bool = False, select_reference=None, cacheable: bool = True,
+             check=None):
     """Decorator that adds a method to the registry under its EN level name."""
 
     def wrap(func):
@@ -84,7 +91,7 @@ def register(name: str, *, version: str, single_band: bool = False,
         METHODS[name] = Method(name=name, func=func, version=version, single_band=single_band,
                                uses_set_reference=uses_set_reference,
                                summary=doc[0] if doc else "", select_reference=select_reference,
-                               cacheable=cacheable)
+                               cacheable=cacheable, check=check)
         return func
 
     return wrap

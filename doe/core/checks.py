@@ -5,6 +5,7 @@ from __future__ import annotations
 from . import registry
 from .errors import did_you_mean
 from .grid import allowed, deep_merge, iter_cells, role_level
+from .images import image_size
 from .levels import LevelError, as_level_list, check_method_params
 from .responses import ACCURACY_RESPONSES, RESPONSES
 from .responses import response as response_entry
@@ -15,6 +16,7 @@ def check_study(study) -> None:
     _check_stacks(study)
     _check_sfm(study)
     _check_level_overrides(study)
+    _check_reference_boxes(study)
     for index, constraint in enumerate(study.spec.constraints):
         where = ("constraints", index)
         if not (constraint.exclude or (constraint.when and constraint.then)):
@@ -85,6 +87,35 @@ def _check_level_overrides(study) -> None:
                     raise study.error(where + ("enhance",) + error.path, str(error)) from None
             if level.synthetic:
                 _check_synthetic_override(study, where, level.synthetic)
+
+
+def _check_reference_boxes(study) -> None:
+    """A method's `box` (WB's grey card) must lie inside its reference image, in every folder
+    set: checked here, before any run, rather than by each run failing on it."""
+    en = study.factor_for_role("EN")
+    for level in en.levels if en else ():
+        box = level.params.get("box")
+        if box is None:
+            continue
+        for image_set in study.sets.values():
+            if image_set.folder is None or not image_set.images:
+                continue
+            name = level.params.get("reference_image") or image_set.reference_image \
+                or image_set.images[0]
+            path = image_set.folder / name
+            if not path.is_file():
+                continue
+            width, height = image_size(path)
+            try:
+                x, y, w, h = (int(v) for v in box)
+                inside = w >= 1 and h >= 1 and x >= 0 and y >= 0 and x + w <= width \
+                    and y + h <= height
+            except (TypeError, ValueError):
+                inside = False
+            if not inside:
+                raise study.error(("factors", en.name, "levels", level.name, "box"),
+                                  f"{box} is not a box [x, y, width, height] inside {name} of "
+                                  f"set {image_set.name!r} ({width}×{height} px)")
 
 
 def _check_synthetic_override(study, where, overrides) -> None:

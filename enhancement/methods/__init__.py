@@ -4,6 +4,7 @@ from . import (  # noqa: F401
     ace,
     clahe,
     grayworld,
+    greycard,
     hist,
     identity,  # noqa: F401
     pca,
