@@ -58,13 +58,18 @@ def test_a_run_extracts_an_image_wider_than_3200_px_at_full_size(tmp_path):
     assert _finest_scale(default_db) > 1.2 * _finest_scale(outcome.database)
 
 
+def _run_rows(tmp_path, text: str, by: str):
+    """The results of the study `text`, run in `tmp_path`, indexed by factor `by`."""
+    (tmp_path / "s.yaml").write_text(text)
+    study = load_study(tmp_path / "s.yaml")
+    run_study(study, jobs=2)
+    return study_table(study, expand(study)).set_index(by)
+
+
 def test_each_pyramid_level_is_extracted_at_its_own_size(tmp_path):
     _wide_images(tmp_path / "wide", sigma=8.0)
-    (tmp_path / "s.yaml").write_text(
-        "name: wide\nsets: {w: {path: wide}}\nfactors: {PYR: [0, 1]}\n")
-    study = load_study(tmp_path / "s.yaml")
-    run_study(study, jobs=1)
-    rows = study_table(study, expand(study)).set_index("PYR")
+    rows = _run_rows(tmp_path, "name: wide\nsets: {w: {path: wide}}\nfactors: {PYR: [0, 1]}\n",
+                     "PYR")
     assert rows.loc["0", "extraction_max_image_size"] == 4000
     assert rows.loc["1", "extraction_max_image_size"] == 2000
 
@@ -74,13 +79,9 @@ def test_a_low_detection_cap_is_flagged_and_the_default_is_not(tmp_path, subvo_i
     (tmp_path / "frames").mkdir()
     for frame in sorted(subvo_images.iterdir())[:4]:
         (tmp_path / "frames" / frame.name).symlink_to(frame)
-    (tmp_path / "s.yaml").write_text(
-        "name: caps\nsets: {pool: {path: frames}}\nfactors:\n  EN: [OR]\n  PYR: [0]\n"
-        "  CAP:\n    levels:\n      low: {sfm: {extraction: {sift: {max_num_features: 2000}}}}\n"
-        "      default: {}\n")
-    study = load_study(tmp_path / "s.yaml")
-    run_study(study, jobs=2)
-    rows = study_table(study, expand(study)).set_index("CAP")
+    rows = _run_rows(tmp_path, "name: caps\nsets: {pool: {path: frames}}\nfactors:\n  EN: [OR]\n"
+                     "  PYR: [0]\n  CAP:\n    levels:\n      low: {sfm: {extraction: {sift: "
+                     "{max_num_features: 2000}}}}\n      default: {}\n", "CAP")
     assert rows.loc["low", "features_capped"] == 1.0
     assert rows.loc["default", "features_capped"] == 0.0
     assert rows.loc["default", "mean_features"] > 2 * rows.loc["low", "mean_features"]
