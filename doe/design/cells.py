@@ -258,18 +258,13 @@ def _moved_note(study, candidates: list[Cell], block: str | None) -> list[str]:
 
 
 def augment_cells(study, runs: int | None, model=None, foldover: bool = False,
-                  among=None, separate: dict[str, tuple[str, list[str]]] | None = None
-                  ) -> list[Cell]:
+                  among=None) -> list[Cell]:
     """Cells to add to the study's current design: `runs` D-optimal ones given the cells already
     in it (none of which is repeated or dropped), or the full foldover of a two-level design
     (every factor switched to its other level). With a SET factor the cells are added in
     whole blocks (`runs` // b new cells over the other factors, each in every block), so the
     sets stay balanced. `among`: a test a candidate cell must pass (a sequential design's
-    rounds draw only from the levels still undecided). `separate`: factor -> (best level, the
-    levels tied with it); the cells are then chosen to minimise the summed variance of the
-    differences between the best level and each tied one (L-optimal, the I-criterion with those
-    contrasts as its region) instead of D-optimally: a sequential design spends its runs where
-    the choice is still open."""
+    rounds draw only from the levels still undecided)."""
     current = design_cells(study)
     taken = {tuple(cell.items()) for cell in current}
     candidates = [c for c in iter_cells(study) if tuple(c.items()) not in taken]
@@ -284,42 +279,15 @@ def augment_cells(study, runs: int | None, model=None, foldover: bool = False,
     factors = model_factors(study)
     block = block_factor(study, factors)
     if block is not None:
-        return _blocked_augment(study, current, taken, runs, model, block, among, separate)
+        return _blocked_augment(study, current, taken, runs, model, block, among)
     if runs > len(candidates):
         raise DesignError(f"only {len(candidates)} candidate cells are not in the design yet, "
                           f"fewer than the {runs} runs asked for")
     existing = cells_model(study, current, model, factors).X
     X = cells_model(study, candidates, model, factors).X
-    chosen = _augmenting_rows(study, X, runs, existing, model, factors, separate,
-                              current + candidates)
-    return [candidates[i] for i in chosen]
-
-
-def _augmenting_rows(study, X, runs, existing, model, factors, separate, grid) -> list[int]:
-    """Indices into the candidate rows `X` of the `runs` cells to add: D-optimal, or L-optimal
-    for the `separate` contrasts (marginal means over the cells of `grid`)."""
-    seed = study.spec.design.seed
-    region = _contrast_rows(study, grid, model, factors, separate) if separate else None
-    if region is None:
-        chosen = optimal_design(X, runs, existing=existing, seed=seed, repeats=False)
-    else:
-        chosen = optimal_design(X, runs, existing=existing, seed=seed, repeats=False,
-                                criterion="I", region=region)
-    return sorted(set(int(i) for i in chosen.rows))
-
-
-def _contrast_rows(study, grid: list[Cell], model, factors, separate) -> np.ndarray | None:
-    """One row per (factor, tied level): the model row of the best level's marginal mean over
-    `grid` minus the tied level's; None when no factor has a tie to resolve."""
-    X = cells_model(study, grid, model, factors).X
-    rows = []
-    for name, (best, tied) in separate.items():
-        if name not in factors:
-            continue
-        at = np.array([cell[name] for cell in grid])
-        rows += [level_contrast(X, at, best, level) for level in tied if level != best]
-    rows = [row for row in rows if row is not None]
-    return np.array(rows) if rows else None
+    chosen = optimal_design(X, runs, existing=existing, seed=study.spec.design.seed,
+                            repeats=False)
+    return [candidates[i] for i in sorted(set(int(i) for i in chosen.rows))]
 
 
 def comparison_widths(study, result: StudyDesign) -> dict[str, float]:
@@ -351,7 +319,7 @@ def comparison_widths(study, result: StudyDesign) -> dict[str, float]:
 
 
 def _blocked_augment(study, current: list[Cell], taken: set, runs: int, model,
-                     block: str, among=None, separate=None) -> list[Cell]:
+                     block: str, among=None) -> list[Cell]:
     """`runs` // b cells added in every one of the b blocks: the D-optimal choice, for the model
     with the block removed from every term, of cells over the other factors that no block
     holds yet, given the design's cells. Each block then gains the same cells, so the blocks
@@ -372,9 +340,10 @@ def _blocked_augment(study, current: list[Cell], taken: set, runs: int, model,
         [f for f in factors if f != block]
     existing = cells_model(study, current, terms, inner).X / np.sqrt(len(levels))
     X = cells_model(study, fresh, terms, inner).X
-    grid = [{f: v for f, v in cell.items() if f != block} for cell in iter_cells(study)]
-    chosen = _augmenting_rows(study, X, per_block, existing, terms, inner, separate, grid)
-    return [_in_block(study, fresh[i], block, level) for i in chosen for level in levels]
+    chosen = optimal_design(X, per_block, existing=existing, seed=study.spec.design.seed,
+                            repeats=False)
+    return [_in_block(study, fresh[i], block, level)
+            for i in sorted(set(int(i) for i in chosen.rows)) for level in levels]
 
 
 def _in_block(study, inner: Cell, block: str, level: str) -> Cell:

@@ -1,21 +1,23 @@
 """A sequential design: a starting design, then rounds of cells added where the choice is open.
 
-`design: {type: sequential, start: {type: optimal, runs: 70}, step: 28, budget: 180, stop:
-{stable_rounds: 2}}`. Round 0 is the starting design (any fixed design type). After a round's
-runs are made the study's selection picks the best configuration and, per factor, the levels
-tied with the best; the next round adds `step` runs chosen from the cells that (a) the
+`design: {type: sequential, start: {type: optimal, runs: 60}, step: 10, budget: 180, stop:
+{stable_rounds: 2}}`. Round 0 is the starting design (full, fractional or optimal). After a
+round's runs are made the study's selection picks the best configuration and, per factor, the
+levels tied with the best; the next round adds `step` runs chosen from the cells that (a) the
 selection's analysis reads (its `where` / `exclude`: a run it never reads cannot change the
 choice) and (b) have every factor at a level still tied with the best (focus `tied`, the
-default). Among those the new cells are D-optimal for `model` given the runs made. It stops
-when the choice and every tie set have been the same after `stable_rounds` + 1 consecutive
-rounds, or when the next round would pass `budget` runs.
+default; when fewer of those are left than the step, the rest comes from any cell in (a)).
+Among those the new cells are D-optimal for `model` given the runs made. It stops when the
+choice and every tie set have been the same after `stable_rounds` + 1 consecutive rounds, when
+not one more cell fits in `budget` runs, or when no cell is left.
 
-Why "tied" and D-optimal, not an L-optimal choice of the contrasts between tied levels: both
-were replayed on the reference study's finished full grid (benchmarks/sequential.py); the
-contrast criterion puts every new run on the few cells that compare the current best with its
-rivals, so the other factors' estimates barely improve, the tie sets stall, and the rule
-stops early on a wrong answer. Restricting the candidates to the undecided levels and
-spreading the runs D-optimally over them improves every comparison still open.
+Why "tied" and D-optimal, not an L-optimal choice of the contrasts between tied levels (the
+I-criterion with those contrasts as its region): both were replayed on the reference study's
+finished full grid (benchmarks/sequential.py, while this was built); the contrast criterion
+puts every new run on the few cells that compare the current best with its rivals, so the
+other factors' estimates barely improve, the tie sets stall, and the rule stopped early on a
+wrong answer. Restricting the candidates to the undecided levels and spreading the runs
+D-optimally over them improves every comparison still open.
 
 The rounds are recorded in OUTPUT/sequential.json (this module reads and writes it): the cells
 each round added, and, once analysed, the choice and tie sets after it. `doe run` resumes from
