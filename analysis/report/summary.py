@@ -271,17 +271,38 @@ def _main_effects_figure(key: AnalysisOutcome, response: str | None) -> Figure |
 
 # ---- warnings ------------------------------------------------------------------------------------
 
-def _dead_sets(table: pd.DataFrame, set_factor: str | None) -> list[Paragraph]:
+def _dead_sets(report) -> list[Paragraph]:
+    """A line per set where no finished run built a model (it informs no factor), and how to
+    leave the dead sets out of the analyses that read them."""
+    table, set_factor = report.table, report.set_factor
     if not set_factor or set_factor not in table or "status" not in table:
         return []
     finished = table[table["status"].astype(str) != "pending"]
-    lines = []
+    lines, dead = [], []
     for name, runs in finished.groupby(finished[set_factor].astype(str), sort=False):
         if len(runs) and not (runs["status"].astype(str) == "ok").any():
+            dead.append(name)
             lines.append(Paragraph(f"Set {name}: none of its {len(runs)} finished runs built a "
                                    "model, so its rows say nothing about the methods.", "note",
                                    link="status"))
+    readers = [a.name for a in report.declared_analyses()
+               if any(_reads(a, set_factor, name) for name in dead)]
+    if readers:
+        excluded = ", ".join(dead)
+        lines.append(Paragraph(f"To analyse without {'it' if len(dead) == 1 else 'them'}: add "
+                               f"`exclude: {{{set_factor}: [{excluded}]}}` to "
+                               f"{', '.join(repr(r) for r in readers)} in the study file and "
+                               f"run `doe report` again (no run is repeated).", "note",
+                               link="status"))
     return lines
+
+
+def _reads(spec, factor: str, level: str) -> bool:
+    """Whether an analysis's rows include `factor` = `level` (its where / exclude)."""
+    where, exclude = spec.where or {}, spec.exclude or {}
+    wanted = [str(v) for v in np.atleast_1d(where.get(factor, [level]))]
+    dropped = [str(v) for v in np.atleast_1d(exclude.get(factor, []))]
+    return level in wanted and level not in dropped
 
 
 def _failed_runs(table: pd.DataFrame) -> list[Paragraph]:
@@ -338,7 +359,7 @@ def _singular(analysed) -> bool:
 
 def _warnings(report, analyses: list[AnalysisOutcome], key: AnalysisOutcome | None,
               best_notes: list[str]) -> list[Paragraph]:
-    lines = _dead_sets(report.table, report.set_factor) + _failed_runs(report.table)
+    lines = _dead_sets(report) + _failed_runs(report.table)
     lines += [Paragraph(note, "note", link="status") for note in cap_notes(report.table)]
     ordered = ([key] if key else []) + [a for a in analyses if a is not key]
     for outcome in ordered:

@@ -87,6 +87,8 @@ def test_dead_sets_and_constant_responses_are_warned_of():
     notes = [b.text for b in built.document.summary.blocks
              if isinstance(b, Paragraph) and b.kind == "note"]
     assert any(n.startswith("Set s2: none of its 12 finished runs built a model") for n in notes)
+    assert "To analyse without it: add `exclude: {SET: [s2]}` to 'main' in the study file" in \
+        " ".join(notes)
     assert "Analysis 'main': reproj_error_fullres_px — constant, so without a test." in notes
 
 
