@@ -7,6 +7,7 @@ from .errors import did_you_mean
 from .grid import allowed, deep_merge, iter_cells, role_level
 from .images import image_size
 from .levels import LevelError, as_level_list, check_method_params
+from .raw_files import SENSOR_GREEN, raw_size
 from .responses import ACCURACY_RESPONSES, RESPONSES
 from .responses import response as response_entry
 
@@ -14,6 +15,7 @@ from .responses import response as response_entry
 def check_study(study) -> None:
     _check_set_factor(study)
     _check_stacks(study)
+    _check_raw(study)
     _check_sfm(study)
     _check_level_overrides(study)
     _check_reference_boxes(study)
@@ -49,6 +51,29 @@ def _check_stacks(study) -> None:
             raise study.error(("factors", fusion.name),
                               f"FUSION levels fuse focus stacks, but set {image_set.name!r} holds "
                               f"single images (declare `stack: true` for a folder of stacks)")
+
+
+def _check_raw(study) -> None:
+    """RAW levels develop RAW files, and G_raw is a RAW file's green photosites: a RAW factor
+    comes with RAW sets only (as FUSION with stack sets), and no cell pairs G_raw with a set of
+    ordinary images. A RAW set without a RAW factor is developed with the defaults."""
+    raw = study.factor_for_role("RAW")
+    ordinary = [s.name for s in study.sets.values() if not s.is_raw]
+    if raw is not None and ordinary:
+        raise study.error(("factors", raw.name),
+                          f"RAW levels develop camera RAW files, but set {ordinary[0]!r} holds "
+                          f"ordinary images (a RAW set is a folder of RAW files only)")
+    ch = study.factor_for_role("CH")
+    if ch is None or SENSOR_GREEN not in ch.level_names or not ordinary:
+        return
+    for cell in iter_cells(study):
+        set_level = role_level(study, cell, "SET")
+        name = set_level.value if set_level else next(iter(study.sets))
+        if cell[ch.name] == SENSOR_GREEN and not study.sets[name].is_raw:
+            raise study.error(("factors", ch.name),
+                              f"{SENSOR_GREEN} is the green photosites of a RAW set, and set "
+                              f"{name!r} holds ordinary images: exclude the pair with a "
+                              f"constraint, e.g. {{exclude: {{CH: {SENSOR_GREEN}, SET: {name}}}}}")
 
 
 def _check_sfm(study) -> None:
@@ -90,10 +115,13 @@ def _check_level_overrides(study) -> None:
 
 
 def _check_reference_boxes(study) -> None:
-    """A method's `box` (WB's grey card) must lie inside its reference image, in every folder
-    set: checked here, before any run, rather than by each run failing on it."""
-    en = study.factor_for_role("EN")
-    for level in en.levels if en else ():
+    """A method's `box` (WB's grey card, or a RAW level's) must lie inside its reference image,
+    in every folder set: checked here, before any run, rather than by each run failing on it.
+    A RAW file's box is in its developed pixels."""
+    levels = [(factor, level) for factor in (study.factor_for_role("EN"),
+                                             study.factor_for_role("RAW")) if factor
+              for level in factor.levels]
+    for en, level in levels:
         box = level.params.get("box")
         if box is None:
             continue
@@ -105,7 +133,7 @@ def _check_reference_boxes(study) -> None:
             path = image_set.folder / name
             if not path.is_file():
                 continue
-            width, height = image_size(path)
+            width, height = raw_size(path) if image_set.is_raw else image_size(path)
             try:
                 x, y, w, h = (int(v) for v in box)
                 inside = w >= 1 and h >= 1 and x >= 0 and y >= 0 and x + w <= width \

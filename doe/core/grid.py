@@ -135,6 +135,7 @@ def resolve_cell(study, levels: dict[str, str], set_name: str | None = None) -> 
         camera=image_set.camera,
         sfm=sfm,
         fusion=fusion_spec(role_level(study, levels, "FUSION")) if image_set.is_stack else None,
+        raw=raw_spec(role_level(study, levels, "RAW"), image_set) if image_set.is_raw else None,
     )
 
 
@@ -144,6 +145,18 @@ def fusion_spec(level: Level | None) -> MethodSpec:
     method = registry.fusions()[level.value]
     return MethodSpec(name=method.name, version=method.version,
                       params=method.resolve(dict(level.params)))
+
+
+def raw_spec(level: Level | None, image_set) -> MethodSpec:
+    """The development of a RAW set's files: the RAW level's parameters with the developer's
+    defaults filled in (no RAW factor: the defaults, camera white balance). Only a grey-card
+    white balance reads a reference image (the level's, else the set's; None: the first)."""
+    developer = registry.raw_developer()
+    params = dict(level.params) if level else {}
+    reference = params.pop("reference_image", None) or image_set.reference_image
+    params = developer.resolve(params)
+    return MethodSpec(name=developer.name, version=developer.version, params=params,
+                      reference_image=reference if params["wb"] == "greycard" else None)
 
 
 def expand(study) -> list[Run]:

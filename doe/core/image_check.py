@@ -24,6 +24,7 @@ from pathlib import Path
 from PIL import Image, UnidentifiedImageError
 
 from .atomic import write_bytes_atomic
+from .raw_files import raw_problem
 from .sets import file_digest
 
 CHECKER_VERSION = 1
@@ -58,6 +59,12 @@ def inspect_image(path: Path) -> ImageInfo:
     return ImageInfo(path.name, width, height)
 
 
+def inspect_raw(path: Path) -> ImageInfo:
+    """A camera RAW file read by LibRaw (doe.core.raw_files); never raises for a bad file."""
+    width, height, problem = raw_problem(path)
+    return ImageInfo(path.name, width, height, problem)
+
+
 def _cache_file(cache_dir: Path) -> Path:
     return Path(cache_dir) / "image_check.json"
 
@@ -82,21 +89,23 @@ def _save_cache(cache_dir: Path | None, entries: dict) -> None:
         pass  # a read-only output folder: validate is only slower next time
 
 
-def _checked(path: Path, cache: dict) -> tuple[str, ImageInfo]:
+def _checked(path: Path, cache: dict, raw: bool) -> tuple[str, ImageInfo]:
     digest = file_digest(path) if path.stat().st_size else "empty"
+    if raw:  # LibRaw's verdict on a file is not Pillow's: kept under a key of its own
+        digest = "raw:" + digest
     if digest in cache:
         width, height, problem = cache[digest]
         return digest, ImageInfo(path.name, width, height, problem)
-    return digest, inspect_image(path)
+    return digest, (inspect_raw if raw else inspect_image)(path)
 
 
 def check_images(folder: Path, names: list[str], cache_dir: Path | None,
-                 workers: int = 8) -> list[ImageInfo]:
+                 workers: int = 8, raw: bool = False) -> list[ImageInfo]:
     """ImageInfo for every name in `folder`, in the order given (decoded in a thread pool:
-    Pillow's decoders release the GIL)."""
+    Pillow's decoders release the GIL). `raw`: the names are camera RAW files, read by LibRaw."""
     cache = _load_cache(cache_dir)
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        results = list(pool.map(lambda name: _checked(Path(folder) / name, cache), names))
+        results = list(pool.map(lambda name: _checked(Path(folder) / name, cache, raw), names))
     fresh = {digest: [info.width, info.height, info.problem] for digest, info in results
              if digest not in cache}
     if fresh:

@@ -5,6 +5,9 @@
     CH:  [RGB, R, G, B]
     SET: [s1, s2]                      (names of `sets`)
     FUSION: [SHARPEST, PYRAMID, {PYR3: {method: PYRAMID, levels: 3}}]   (stack sets only)
+    RAW: [camera, greycard, {lin: {wb: camera, gamma: linear, demosaic: DHT}}]  (RAW sets only;
+         a level is named after its white balance unless it gives `wb:`)
+    CH:  [RGB, G, G_raw]               (G_raw: a RAW set's green photosites, half resolution)
     any other factor: {lo: {sfm: {...}}, hi: {sfm: {...}}}  or levels carrying `enhance:`
     (method parameters) or `synthetic:` (overrides of a synthetic set, e.g. turbidity).
 """
@@ -18,8 +21,9 @@ import numpy as np
 
 from . import registry
 from .errors import did_you_mean
+from .raw_files import RAW_CHANNELS
 
-ROLES = ("EN", "PYR", "CH", "SET", "FUSION")
+ROLES = ("EN", "PYR", "CH", "SET", "FUSION", "RAW")
 OTHER_LEVEL_KEYS = ("sfm", "enhance", "synthetic", "description")
 
 
@@ -86,7 +90,8 @@ def split_levels(raw) -> list[tuple[tuple, str, Any]]:
 
 
 def parse_levels(role: str, raw, *, set_names) -> tuple[Level, ...]:
-    parse = {"EN": _enhancement_level, "FUSION": _fusion_level, "PYR": _pyramid_level, "CH": _channel_level,
+    parse = {"EN": _enhancement_level, "FUSION": _fusion_level, "RAW": _raw_level,
+             "PYR": _pyramid_level, "CH": _channel_level,
              "SET": lambda p, n, s: _set_level(p, n, s, set_names)}.get(role, _other_level)
     levels, seen = [], set()
     for path, name, settings in split_levels(raw):
@@ -103,6 +108,23 @@ def _enhancement_level(path, name, settings) -> Level:
 
 def _fusion_level(path, name, settings) -> Level:
     return _method_level(path, name, settings, registry.fusions())
+
+
+def _raw_level(path, name, settings) -> Level:
+    """A RAW development: its white balance is the level's name (`camera`, `greycard`, …)
+    unless the level gives `wb:`, so a misspelt name is an error, not a silent default."""
+    developer = registry.raw_developer()
+    params = dict(settings or {}) if isinstance(settings, dict) or settings is None else None
+    if params is None:
+        raise LevelError(path, f"parameters of {name!r} must be a mapping, e.g. {{wb: camera}}")
+    if "wb" not in params:
+        modes = developer.white_balances
+        if name not in modes:
+            raise LevelError(path, f"unknown white balance {name!r}{did_you_mean(name, modes)}: "
+                             f"name a level after one ({', '.join(modes)}) or give it `wb:`")
+        params["wb"] = name
+    check_method_params(developer, params, path)
+    return Level(name=name, value=developer.name, params=params)
 
 
 def _method_level(path, name, settings, methods) -> Level:
@@ -136,7 +158,7 @@ def _pyramid_level(path, name, settings) -> Level:
 
 
 def _channel_level(path, name, settings) -> Level:
-    channels = registry.channels()
+    channels = registry.channels() + RAW_CHANNELS
     if settings is not None or name not in channels:
         raise LevelError(path, f"unknown channel {name!r}{did_you_mean(name, channels)}"
                          f" (choose from {', '.join(channels)})")

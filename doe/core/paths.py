@@ -8,6 +8,7 @@ paths built from names that must stay inside it.
       cache/fused/<key>/           fused views of a stack set (<view>.png), one folder per fusion
       cache/frames/<fingerprint>/  frames chosen from a video set's clip, with frames.json
       cache/enhanced/<key>/        enhanced images, kept while a pending run can use them
+      cache/developed/<key>/       a RAW set's developed images (one folder per RAW level), likewise
       cache/features/<key>/        shared SIFT databases, likewise
       cache/image_check.json       verdicts of `doe validate` on each image, by content hash
       report/                      report.html, report.pdf, tables/*.csv, best.json
@@ -39,6 +40,10 @@ def sets_dir(output: Path) -> Path:
 
 def enhanced_cache(output: Path) -> Path:
     return Path(output) / "cache" / "enhanced"
+
+
+def developed_cache(output: Path) -> Path:
+    return Path(output) / "cache" / "developed"
 
 
 def fused_cache(output: Path) -> Path:

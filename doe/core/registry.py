@@ -1,7 +1,9 @@
 """What a study file may name that the core layer does not define: enhancement methods, colour
 channels and sources of generated image sets.
 
-Fusion methods (FUSION levels) follow the same contract as enhancement methods.
+Fusion methods (FUSION levels) follow the same contract as enhancement methods, and so does
+the RAW developer (RAW levels), with ``white_balances``: the white-balance modes a RAW level may
+be named after.
 
 The core layer validates a study before any work starts, but it sits below the packages that
 define these things (`enhancement`, `scenes`), so it never imports them. They fill this registry
@@ -70,6 +72,7 @@ class _Registry:
     cell_chooser: Callable[[Any, list], list] | None = None
     design_points: Callable[[Any, int], Any] | None = None
     fusions: Mapping[str, Any] | None = None
+    raw_developer: Any = None
     model_parser: Callable[[Any, list[str]], Any] | None = None
     loaded: bool = False
 
@@ -86,6 +89,11 @@ def provide_fusions(fusions: Mapping[str, Any]) -> None:
     """Called by `enhancement.fusion` on import: its live table of FUSION methods (the same
     contract as enhancement methods: name, version, resolve, validate)."""
     _REGISTRY.fusions = fusions
+
+
+def provide_raw_developer(developer: Any) -> None:
+    """Called by `enhancement.raw` on import: what develops camera RAW files (RAW levels)."""
+    _REGISTRY.raw_developer = developer
 
 
 def provide_set_source(source: SetSource) -> None:
@@ -142,6 +150,11 @@ def methods() -> Mapping[str, Any]:
 def fusions() -> Mapping[str, Any]:
     """Focus-stack fusion methods by FUSION level name."""
     return _provided(lambda: _REGISTRY.fusions, "no fusion methods are registered")
+
+
+def raw_developer() -> Any:
+    """The developer of camera RAW files (name, version, white_balances, resolve, validate)."""
+    return _provided(lambda: _REGISTRY.raw_developer, "no RAW developer is registered")
 
 
 def channels() -> tuple[str, ...]:

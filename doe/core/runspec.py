@@ -39,6 +39,8 @@ class RunSpec:
     group; `seed` is None for a cell (before replicates give it one). `fusion` is the focus-stack
     fusion of a stack set (applied before the enhancement), None for a set of single images —
     and then absent from `to_dict`, so run ids of studies without stacks stay what they were.
+    `raw` is the development of a RAW set's files (applied first), None for any other set and
+    then absent from `to_dict` too.
     """
 
     method: MethodSpec
@@ -51,6 +53,7 @@ class RunSpec:
     sfm: dict[str, Any]
     seed: int | None = None
     fusion: MethodSpec | None = None
+    raw: MethodSpec | None = None
 
     def to_dict(self) -> dict[str, Any]:
         data = {"method": self.method.to_dict(), "channel": self.channel,
@@ -58,6 +61,8 @@ class RunSpec:
                 "images": self.images, "camera": self.camera, "sfm": self.sfm}
         if self.fusion is not None:
             data["fusion"] = self.fusion.to_dict()
+        if self.raw is not None:
+            data["raw"] = self.raw.to_dict()
         return data if self.seed is None else {**data, "seed": self.seed}
 
     @classmethod
@@ -66,7 +71,8 @@ class RunSpec:
                    pyramid=int(data["pyramid"]), set=data["set"], synthetic=data["synthetic"],
                    images=data["images"], camera=data["camera"], sfm=data["sfm"],
                    seed=data.get("seed"),
-                   fusion=MethodSpec(**data["fusion"]) if data.get("fusion") else None)
+                   fusion=MethodSpec(**data["fusion"]) if data.get("fusion") else None,
+                   raw=MethodSpec(**data["raw"]) if data.get("raw") else None)
 
     def identity(self) -> dict[str, Any]:
         """What decides the result: everything but the set's name (a label) and the seed."""

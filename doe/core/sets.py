@@ -19,6 +19,7 @@ from pathlib import Path
 
 from . import registry
 from .paths import frames_cache, sets_dir
+from .raw_files import is_raw_name
 from .stacks import ViewStack, stacks_from_subfolders
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".tif", ".tiff", ".bmp")
@@ -48,6 +49,11 @@ class ImageSet:
         overlap their neighbours in time order, so matching each with the next ones
         (sequential) finds the pairs that exhaustive matching would at a fraction of the cost."""
         return {"matcher": "sequential"} if self.is_video else {}
+
+    @property
+    def is_raw(self) -> bool:
+        """A folder of camera RAW files (doe.core.raw_files): a RAW level develops them."""
+        return bool(self.images) and all(is_raw_name(name) for name in self.images)
 
     @property
     def is_synthetic(self) -> bool:

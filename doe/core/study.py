@@ -24,6 +24,7 @@ from .levels import (ROLES, Factor, LevelError, continuous_levels, level_value, 
                      parse_levels, split_levels)
 from .paths import cache_dir
 from .placed import placed_values
+from .raw_files import list_raw_files
 from .schema import ConstraintSpec, FactorSpec, StudyFile
 from .sets import ImageSet, list_images, materialize_video
 from .stacks import StackError, find_stacks
@@ -189,12 +190,15 @@ def _folder_images(study: Study, where: tuple, folder: Path, check_images: bool,
     if not folder.is_dir():
         raise study.error(where, f"no such folder: {folder}")
     images = list_images(folder)
+    raw = not images  # a folder of camera RAW files only (doe.core.raw_files)
+    if raw:
+        images = list_raw_files(folder)
     if not images:
-        raise study.error(where, f"no images (.jpg, .png, .tif) in {folder}")
+        raise study.error(where, f"no images (.jpg, .png, .tif, or camera RAW files) in {folder}")
     if len(images) < 2:
         raise study.error(where, f"only one image ({images[0]}) in {folder}; SfM needs two or more")
     if check_images:
-        infos = check_images_in(folder, images, cache_dir(study.output))
+        infos = check_images_in(folder, images, cache_dir(study.output), raw=raw)
         problem = problems_line(infos)
         if problem:
             raise study.error(where, f"{problem} in {folder}")

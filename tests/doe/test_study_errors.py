@@ -33,7 +33,7 @@ CASES = [
     ("PYR: [1, 2]", "PYR: [1, two]",
      "7: factors.PYR[1]: pyramid level must be an integer ≥ 0, got 'two'"),
     ("CH: [RGB, G]", "CH: [RGB, GG]",
-     "8: factors.CH[1]: unknown channel 'GG' (did you mean 'G'?) (choose from RGB, R, G, B)"),
+     "8: factors.CH[1]: unknown channel 'GG' (did you mean 'G'?) (choose from RGB, R, G, B, G_raw)"),
     ("SET: [s1, s2]", "SET: [s1, s3]",
      "9: factors.SET[1]: unknown image set 's3' (sets: s1, s2)"),
     ("then: {CH: [RGB]}", "then: {CH: [RBG]}",
