@@ -19,6 +19,7 @@ from .registry import METHODS, Method, get_method, register
 provide_methods(METHODS, CHANNELS)
 
 from . import fusion  # noqa: E402  (registers the FUSION methods; needs the modules above)
+from . import raw  # noqa: E402,F401  (registers the RAW developer)
 
 __all__ = ["METHODS", "Method", "get_method", "register", "CHANNELS", "select_channel",
            "downscale", "preprocess"]
