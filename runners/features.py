@@ -26,7 +26,7 @@ from .steps.dataset import SFM_IMAGE_SUFFIX
 from .steps.sfm import EXTRACTION_DEFAULTS
 
 # the parts of a run spec that decide the features: not the seed, matching or mapping options
-_IMAGE_KEYS = ("method", "channel", "pyramid", "synthetic", "images", "camera", "fusion")
+_IMAGE_KEYS = ("method", "channel", "pyramid", "synthetic", "images", "camera", "fusion", "raw")
 _EXTRACTION_SFM_KEYS = ("extraction", "camera_model")
 
 
@@ -41,7 +41,7 @@ def feature_key(spec: RunSpec) -> str:
     sfm = {k: spec.sfm[k] for k in _EXTRACTION_SFM_KEYS if k in spec.sfm}
     # the database names the images, suffix included: features kept when runs wrote another
     # format do not match this version's image files; `fusion` is only in the data of stack
-    # sets, so other keys stay what they were
+    # sets and `raw` in that of RAW sets, so other keys stay what they were
     return content_hash({**{k: data[k] for k in _IMAGE_KEYS if k in data}, "sfm": sfm,
                          "runner": RUNNER_VERSION, "pycolmap": pycolmap.__version__,
                          "image_suffix": SFM_IMAGE_SUFFIX,

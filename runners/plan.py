@@ -9,12 +9,12 @@ import numpy as np
 
 from doe.core.grid import content_hash
 from doe.core.images import image_size, read_grey
-from doe.core.paths import enhanced_cache, run_dir
+from doe.core.paths import developed_cache, enhanced_cache, run_dir
 from doe.core.runspec import RunSpec
 from doe.core.sets import (list_images, materialize_synthetic, materialize_video, set_images,
                            synthetic_stacks)
 from doe.core.stacks import ViewStack
-from runners.steps.dataset import camera_params_from_spec
+from runners.steps.dataset import camera_params_from_spec, raw_camera
 from runners.steps.payload import GroundTruth, RunPayload
 from runners.steps.sfm import cam_from_world_poses, exif_camera, load_model, read_camera
 
@@ -31,7 +31,22 @@ def enhancement_key(spec: RunSpec) -> str:
     key = {"method": spec.method.to_dict(), "images": spec.images, "synthetic": spec.synthetic}
     if spec.fusion is not None:       # stack sets only: other keys stay what they were
         key["fusion"] = spec.fusion.to_dict()
+    if spec.raw is not None:          # RAW sets only, likewise
+        key["raw"] = spec.raw.to_dict()
     return content_hash(key, 24)
+
+
+def developed_key(spec: RunSpec) -> str:
+    """One cache folder per RAW level × RAW set, shared by its EN, CH and PYR variants ("-"
+    for a run of any other set, which never makes that folder)."""
+    if spec.raw is None:
+        return "-"
+    return content_hash({"raw": spec.raw.to_dict(), "images": spec.images}, 24)
+
+
+def kept_developed(output: Path):
+    """Developed RAW images kept for every pending run of the same RAW level × set."""
+    return KeptWork(developed_cache(output), developed_key)
 
 
 def cache_dir(output: Path, spec: RunSpec) -> Path:
@@ -95,6 +110,8 @@ def set_camera(study, spec: RunSpec, sources: list[Path]):
     image_set = study.sets[spec.set]
     if image_set.is_synthetic:
         return read_camera(_synthetic_folder(study, spec) / "ground_truth")
+    if spec.raw is not None:
+        return raw_camera(sources[0], image_set.camera)
     if spec.fusion is not None:       # fused PNGs carry no EXIF: the stack's first frame does
         sources = [spec_stacks(study, spec)[0].frames[0]]
     read_grey(sources[0], reduce=2)  # names the file when it does not decode
@@ -142,4 +159,6 @@ def payload(study, run) -> RunPayload:
                       camera=tuple(set_camera(study, run.spec, sources)),
                       ground_truth=ground_truth(study, run.spec),
                       run_dir=str(run_dir(study.output, run.run_id)),
-                      cache_dir=str(cache_dir(study.output, run.spec)))
+                      cache_dir=str(cache_dir(study.output, run.spec)),
+                      developed_dir=str(developed_cache(study.output) / developed_key(run.spec))
+                      if run.spec.raw is not None else None)

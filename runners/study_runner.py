@@ -13,7 +13,7 @@ from doe.core.labels import split_pairs
 from doe.core.paths import run_dir
 
 from .features import kept_features, sharing_order
-from .plan import kept_enhancements, materialize_sets, payload
+from .plan import kept_developed, kept_enhancements, materialize_sets, payload
 from .processes.backends import BACKENDS, BatchJobs, execute_all
 from .processes.cluster import batch_backends, check_cluster
 from .processes.isolation import allow_runs, stop_all
@@ -89,7 +89,8 @@ def run_study(study, *, jobs: int, backend: str = "local", timeout: float | None
     summary = RunSummary(total=unique, skipped=unique - len(todo), executed=len(todo))
     # work shared between runs lives on disk only while a pending run can use it
     features = kept_features(study.output) if share_features else None
-    kept = [work for work in (kept_enhancements(study.output), features) if work is not None]
+    kept = [work for work in (kept_enhancements(study.output), kept_developed(study.output),
+                              features) if work is not None]
     for work in kept:
         work.plan(todo)
     if not todo:

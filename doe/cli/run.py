@@ -182,11 +182,40 @@ def status(study, show_failed):
     counts = Counter(table["status"])
     click.echo(f"{loaded.name}: {len(table)} runs — " + ", ".join(
         f"{counts[s]} {s}" for s in ("ok", "no-model", "failed", "timeout", "pending")))
-    for line in cluster_lines(loaded.output):
+    for line in stale_lines(loaded.output, set(table["run_id"])) + \
+            cluster_lines(loaded.output) + sequence_lines(loaded):
         click.echo(line)
     if show_failed:
         for line in failed_lines(table, list(loaded.factors)):
             click.echo(line)
+
+
+def stale_lines(output, run_ids: set) -> list[str]:
+    """How many stored results `doe run` will make again (runners.store.stale_results)."""
+    from runners.store import stale_results
+
+    stale = len(stale_results(output) & run_ids)
+    return [f"{stale} stored results were computed under pycolmap's old extraction defaults "
+            f"(3200 px resize, 8192 detections) that could have bounded them: doe run makes "
+            f"them again."] if stale else []
+
+
+def sequence_lines(loaded) -> list[str]:
+    """Where a sequential design stands: its rounds so far, the last answer, why it stopped."""
+    if loaded.spec.design.type != "sequential":
+        return []
+    from doe.design.sequential import read_record
+
+    from .sequential import answer_text, stop_text
+
+    rounds, stopped = read_record(loaded)
+    if not rounds:
+        return ["Sequential design: no round has run yet."]
+    last = rounds[-1]
+    state = f"stopped: {stop_text(loaded, stopped)}" if stopped else \
+        "not stopped yet (doe run goes on from here)"
+    return [f"Sequential design: {len(rounds)} rounds, {last.runs} runs; after round "
+            f"{last.index}: {answer_text(last)}; {state}"]
 
 
 def cluster_lines(output) -> list[str]:

@@ -53,7 +53,8 @@ def execute(payload: RunPayload) -> dict:
     sources = [Path(p) for p in payload.sources]
     image_dir = run_dir / "images"
     shared = SharedLedger()
-    names = prepare_images(sources, spec, image_dir, Path(payload.cache_dir), shared)
+    developed = Path(payload.developed_dir) if payload.developed_dir else None
+    names = prepare_images(sources, spec, image_dir, Path(payload.cache_dir), shared, developed)
     prepared = Seconds.now() - own_start
     size = image_size(image_dir / names[0])
     camera = camera_prior(tuple(payload.camera), size)

@@ -43,6 +43,8 @@ class RunPayload:
     run_dir: str
     cache_dir: str
     shared_features: str | None = None
+    # where a RAW set's developed images are cached (None: not a RAW set)
+    developed_dir: str | None = None
     # a cluster's Dask scheduler, which then holds the locks of shared work (shared_work.py)
     lock_scheduler: str | None = None
     fail_for_test: bool = field(default=False, repr=False)
@@ -52,7 +54,8 @@ class RunPayload:
         data = asdict(self)
         data["spec"] = self.spec.to_dict()
         data["sources"], data["camera"] = list(self.sources), list(self.camera)
-        for key, default in (("shared_features", None), ("lock_scheduler", None),
+        for key, default in (("shared_features", None), ("developed_dir", None),
+                             ("lock_scheduler", None),
                              ("fail_for_test", False),
                              ("sleep_for_test", 0.0)):
             if data[key] == default:

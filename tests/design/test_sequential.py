@@ -46,6 +46,7 @@ SEQUENTIAL = "design: {type: sequential, start: {type: optimal, runs: 16}, step:
 
 
 def _study(tmp_path, design=SEQUENTIAL, text=STUDY):
+    tmp_path.mkdir(parents=True, exist_ok=True)
     path = tmp_path / "seq.yaml"
     path.write_text(text + design)
     return path
@@ -206,3 +207,17 @@ def test_the_stop_rule_decides_on_its_own_alpha_and_responses(tmp_path):
     selection = stop_selection(study)
     assert selection.alpha == 0.2 and list(selection.goals) == ["pct_oriented"]
     assert study.spec.selection.alpha == 0.05 and len(study.spec.selection.goals) == 4
+
+
+def test_doe_status_says_where_the_sequence_stands(tmp_path, capsys):
+    path = _study(tmp_path)
+    study = load_study(path, check_images=False)
+    assert main(["status", str(path)]) == 0
+    assert "Sequential design: no round has run yet." in capsys.readouterr().out
+    table = results_for(load_study(_study(tmp_path / "full", "design: {type: full}\n"),
+                                   check_images=False))
+    rounds, reason, _ = _replay(study, table)
+    assert main(["status", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert f"Sequential design: {len(rounds)} rounds, {rounds[-1].runs} runs" in out
+    assert "stopped:" in out
