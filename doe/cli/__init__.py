@@ -29,6 +29,7 @@ COMMAND_MODULES = (
     "doe.cli.report",
     "doe.cli.reconstruct",
     "doe.cli.design",
+    "doe.cli.calibrate",
 )
 
 
