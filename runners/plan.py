@@ -115,6 +115,9 @@ def set_camera(study, spec: RunSpec, sources: list[Path]):
     if spec.fusion is not None:       # fused PNGs carry no EXIF: the stack's first frame does
         sources = [spec_stacks(study, spec)[0].frames[0]]
     read_grey(sources[0], reduce=2)  # names the file when it does not decode
+    if image_set.camera and image_set.camera.get("params"):   # from a calibration file
+        width, height = image_size(sources[0])
+        return image_set.camera["model"], width, height, tuple(image_set.camera["params"])
     if image_set.camera and image_set.camera.get("focal_length_px"):
         width, height = image_size(sources[0])
         model, params = camera_params_from_spec(image_set.camera, width, height)

@@ -39,6 +39,10 @@ class CameraSpec(Strict):
     principal_point: tuple[float, float] | None = None
     per_size: bool = Field(False, description="allow images of several sizes in the set: one "
                                                "camera per size instead of one for the set")
+    calibration: str | None = Field(None, description="a file `doe calibrate` wrote, relative "
+                                     "to the study file: it gives the focal length, principal "
+                                     "point and (as the model holds) distortion; model "
+                                     "defaults to OPENCV")
 
 
 class FramesSpec(Strict):

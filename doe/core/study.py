@@ -15,11 +15,14 @@ import numpy as np
 from pydantic import ValidationError
 
 from . import registry
+from .calibration_file import (CALIBRATED_MODELS, CalibrationFileError, camera_prior,
+                               read_camera_calibration)
 from .cameras import camera_problem
 from .checks import check_study
 from .errors import StudyError, did_you_mean
 from .image_check import check_images as check_images_in
 from .image_check import problems_line, sizes_line
+from .images import image_size
 from .levels import (ROLES, Factor, LevelError, continuous_levels, level_value, levels_at,
                      parse_levels, split_levels)
 from .paths import cache_dir
@@ -82,7 +85,7 @@ def load_study(path: str | Path, *, check_images: bool = True) -> Study:
 def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> ImageSet:
     where = ("sets", name)
     _check_source_keys(study, where, raw)
-    camera = _camera(study, where, raw.camera)
+    camera = _camera(study, where, raw.camera, base)
     common = dict(name=name, camera=camera, reference_image=raw.reference_image,
                   description=raw.description,
                   ground_truth=(base / raw.ground_truth).resolve() if raw.ground_truth else None)
@@ -102,6 +105,7 @@ def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> I
         return _stack_set(study, where, folder, raw, check_images, common)
     images = _folder_images(study, where + ("path",), folder, check_images,
                             per_size=bool(camera and camera.get("per_size")))
+    _check_calibrated_size(study, where, raw, camera, folder / images[0], base)
     if raw.reference_image and raw.reference_image not in images:
         raise study.error(where + ("reference_image",),
                           f"{raw.reference_image!r} is not an image of {folder}"
@@ -173,16 +177,54 @@ def _synthetic_params(study: Study, where: tuple, raw) -> dict:
         raise study.error(where + ("synthetic",) + sub, str(error)) from None
 
 
-def _camera(study: Study, where: tuple, raw) -> dict | None:
+def _camera(study: Study, where: tuple, raw, base: Path) -> dict | None:
     if raw is None:
         return None
+    if raw.calibration is not None:
+        return _calibrated_camera(study, where + ("camera",), raw, base)
     camera = raw.model_dump()
+    del camera["calibration"]  # the camera goes into run ids: unchanged for existing studies
     if not camera["per_size"]:
-        del camera["per_size"]  # the camera goes into run ids: unchanged for existing studies
+        del camera["per_size"]
     problem = camera_problem(camera)
     if problem:
         raise study.error(where + ("camera", problem[0]), problem[1])
     return camera
+
+
+def _calibrated_camera(study: Study, where: tuple, raw, base: Path) -> dict:
+    """The prior a calibration file gives: its numbers, not its path, go into run ids, so
+    moving the file changes nothing and recalibrating runs again."""
+    for key in ("focal_length_px", "principal_point", "per_size"):
+        if getattr(raw, key):
+            raise study.error(where + (key,), f"`calibration` gives the camera; leave `{key}` "
+                              f"out")
+    model = raw.model if "model" in raw.model_fields_set else "OPENCV"
+    problem = camera_problem({"model": model})
+    if problem:
+        raise study.error(where + problem[:1], problem[1])
+    if model not in CALIBRATED_MODELS:
+        raise study.error(where + ("model",), f"a calibration fills "
+                          f"{', '.join(CALIBRATED_MODELS)}, not {model}")
+    try:
+        return camera_prior(read_camera_calibration(base / raw.calibration), model)
+    except CalibrationFileError as error:
+        raise study.error(where + ("calibration",), str(error)) from None
+
+
+def _check_calibrated_size(study: Study, where: tuple, raw, camera: dict | None,
+                           image: Path, base: Path) -> None:
+    """A calibration holds for the image size it was made at; a PYR level scales the prior
+    from there, so only the set's own (full-resolution) images must match it."""
+    if not camera or "image_size" not in camera:
+        return
+    width, height = image_size(image)
+    if [width, height] != camera["image_size"]:
+        calibrated = "x".join(map(str, camera["image_size"]))
+        raise study.error(where + ("camera", "calibration"),
+                          f"{(base / raw.camera.calibration).resolve()} was calibrated on "
+                          f"{calibrated} images, the set's images are {width}x{height} "
+                          f"({image})")
 
 
 def _folder_images(study: Study, where: tuple, folder: Path, check_images: bool,
