@@ -33,7 +33,7 @@ class Options:
     sets: object = None            # None: the study's choice; "all"; "a,b"; or a list
     dense: str | None = None       # auto | patchmatch | cpu | none (None: the study's)
     mesh: bool | None = None
-    trim: float = 10.0
+    trim: object = "auto"          # "auto" (reconstruct.trim) or COLMAP's density trim
     mesh_depth: int = POISSON_DEPTH
     scale: str | None = None
     out: Path | None = None

@@ -22,8 +22,9 @@ from ..core.schema import POISSON_DEPTH
 @click.option("--dense", type=click.Choice(["auto", "patchmatch", "cpu", "none"]), default=None,
               help="dense method; auto: PatchMatch with CUDA, else CPU stereo (SGBM)")
 @click.option("--mesh/--no-mesh", default=None, help="Poisson mesh of the dense cloud")
-@click.option("--trim", type=click.FloatRange(min=0), default=10.0, show_default=True,
-              help="Poisson trim: drop faces of low point density (0 keeps all)")
+@click.option("--trim", default="auto", show_default=True,
+              help="auto: keep the faces within a few point spacings of the dense cloud; a "
+                   "number: COLMAP's Poisson density trim (0 keeps every face)")
 @click.option("--mesh-depth", type=click.IntRange(min=5, max=14), default=POISSON_DEPTH,
               show_default=True,
               help="Poisson octree depth (detail vs time)")
@@ -44,6 +45,7 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, mesh_depth, s
 
     if best_file and config:
         raise DoeError("give --config or --best, not both")
+    trim = _trim(trim, DoeError)
     loaded = load_study(study)
     if best_file:
         config = read_configuration(Path(best_file), loaded.file)
@@ -53,6 +55,19 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, mesh_depth, s
     click.echo(_describe(result))
 
 
+def _trim(text: str, error):
+    """--trim: "auto", or a density trim >= 0."""
+    if text == "auto":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value >= 0:
+        raise error(f"--trim: give auto or a number >= 0, not {text!r}")
+    return value
+
+
 def _describe(result: dict) -> str:
     stages = result["stages"]
     parts = [f"{stages['sparse']['registered']}/{stages['sparse']['images']} images, "
@@ -60,7 +75,10 @@ def _describe(result: dict) -> str:
     if "dense" in stages:
         parts.append(f"{stages['dense']['points']} dense points ({stages['dense']['method']})")
     if "mesh" in stages:
-        parts.append(f"{stages['mesh']['faces']} mesh faces")
+        mesh = stages["mesh"]
+        kept = f", {mesh['kept_pct']:.0f} % of the Poisson surface kept by --trim " \
+            f"{mesh['trim']}" if "kept_pct" in mesh else ""
+        parts.append(f"{mesh['faces']} mesh faces{kept}")
     if "scale" in stages:
         parts.append(f"scale ×{stages['scale']['factor']:.6g}")
     return "; ".join(parts) + f". Output in {result['out_dir']}"

@@ -92,3 +92,28 @@ def test_the_patchmatch_path_fuses_what_patchmatch_writes(out_dir, tmp_path, mon
     # COLMAP's default fusion (10° normals, 5 views) suits PatchMatch's normals, not the
     # stand-in's: few points pass, but they are fused from the right files.
     assert info["points"] > 0 and (tmp_path / "dense.ply").exists()
+
+
+def test_the_default_trim_keeps_the_surface_near_the_cloud(out_dir, tmp_path):
+    """--trim auto on the session's dense cloud: a mesh is left (COLMAP's default density trim
+    of 10 emptied a small model's), fewer faces than the untrimmed surface, and every kept
+    vertex within the margin of a dense point."""
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    from reconstruct.mesh import run_mesh
+    from reconstruct.ply import read_vertices
+    from reconstruct.trim import SPACINGS, point_spacing
+
+    (tmp_path / "auto").mkdir()
+    (tmp_path / "all").mkdir()
+    auto = run_mesh(out_dir / "dense.ply", tmp_path / "auto", trim="auto", depth=7)
+    whole = run_mesh(out_dir / "dense.ply", tmp_path / "all", trim=0.0, depth=7)
+    assert 0 < auto["faces"] < whole["faces"] and 0 < auto["kept_pct"] < 100
+    cloud = read_vertices(out_dir / "dense.ply")
+    points = np.stack([cloud[a] for a in "xyz"], 1).astype(float)
+    mesh = read_vertices(tmp_path / "auto" / "mesh.ply")
+    distances, _ = cKDTree(points).query(np.stack([mesh[a] for a in "xyz"], 1).astype(float))
+    assert distances.max() <= SPACINGS * point_spacing(points) * (1 + 1e-6)
+    opened = trimesh.load(tmp_path / "auto" / "mesh.ply")
+    assert len(opened.faces) == auto["faces"]
