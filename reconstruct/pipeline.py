@@ -17,6 +17,7 @@ from doe.core.paths import RECONSTRUCTION, inside
 from doe.core.schema import POISSON_DEPTH
 
 from . import fusion
+from .blocks import densify_blocks
 from .config import make_plan
 from .mesh import run_mesh
 from .metric import write_metric
@@ -34,6 +35,7 @@ class Options:
     dense: str | None = None       # auto | patchmatch | cpu | none (None: the study's)
     mesh: bool | None = None
     trim: object = "auto"          # "auto" (reconstruct.trim) or COLMAP's density trim
+    blocks: str = "all"            # all: dense models of every block; largest: block_1 only
     mesh_depth: int = POISSON_DEPTH
     scale: str | None = None
     out: Path | None = None
@@ -45,7 +47,7 @@ def _resolved(study, options: Options) -> Options:
     return Options(config=options.config, sets=options.sets,
                    dense=options.dense or spec.dense,
                    mesh=spec.mesh if options.mesh is None else options.mesh,
-                   trim=options.trim, mesh_depth=options.mesh_depth,
+                   trim=options.trim, mesh_depth=options.mesh_depth, blocks=options.blocks,
                    scale=options.scale if options.scale is not None else spec.scale,
                    out=options.out, progress=options.progress)
 
@@ -117,6 +119,14 @@ class _Runner:
                                   depth=options.mesh_depth), ["mesh.ply"], None,
                 lambda advance: run_mesh(out / "dense.ply", out, trim=options.trim,
                                          depth=options.mesh_depth))
+        if method is not None and options.blocks == "all" and \
+                len(self.records["sparse"].get("blocks", [])) > 1:
+            self.stage("blocks", stage_key("blocks", sparse=k_sparse, method=method,
+                                           mesh=bool(options.mesh), trim=options.trim,
+                                           depth=options.mesh_depth), ["blocks"], None,
+                       lambda advance: densify_blocks(out, method, mesh=bool(options.mesh),
+                                                      trim=options.trim,
+                                                      depth=options.mesh_depth))
         if options.scale:
             self.stage("scale", stage_key("scale", sparse=k_sparse, dense=k_dense,
                                           mesh=k_mesh, bar=options.scale), ["metric"], None,

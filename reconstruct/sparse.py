@@ -1,5 +1,12 @@
-"""Sparse model of the whole collection: SfM through runners.steps.sfm, the largest model kept, in
-COLMAP's binary format (`sparse/`) and as PLY (`sparse.ply`), coloured from the originals."""
+"""Sparse model of the whole collection: SfM through runners.steps.sfm, in COLMAP's binary format
+and as PLY, coloured from the originals.
+
+SfM may return several models, blocks of images that no match connects (a sandy floor in the
+middle of a survey breaks the chain). Every block is kept: the largest (`block_1`, most images)
+is `sparse/` and `sparse.ply`, the others `blocks/block_2/…` in the same form, and the record
+lists each block's images and points and the images in none. Blocks of one SfM run share no
+image (each image is registered in one model at most), so nothing can merge them afterwards:
+images that see both (a bridge) make SfM build one model instead."""
 
 from __future__ import annotations
 
@@ -27,18 +34,48 @@ def run_sparse(prep_dir: Path, manifest: dict, sfm: dict, seed: int, out_dir: Pa
     # one large job, not one of many parallel runs: let pycolmap use every core
     outcome = run_sfm(prep_dir / "images", work, image_names=names, camera=groups[0][1],
                       sfm=sfm, seed=seed, camera_groups=groups, num_threads=-1)
-    model = outcome.largest()
+    blocks = ordered_blocks(outcome.models)
     shutil.rmtree(work / "sparse_all", ignore_errors=True)
-    if model is None:
+    if not blocks:
         raise DoeError(f"SfM reconstructed no model from the {len(names)} images; see "
                        f"{out_dir / 'reconstruct.log'}")
-    # SfM coloured the points from the enhanced images; the texture is the originals'.
-    model.extract_colors_for_all_images(str(prep_dir / "colour"))
-    with atomic_dir(out_dir / "sparse") as folder:
+    for block in blocks:  # SfM coloured the points from the enhanced images; texture: originals
+        block.extract_colors_for_all_images(str(prep_dir / "colour"))
+    model = blocks[0]
+    _write_model(model, out_dir / "sparse", out_dir / "sparse.ply")
+    with atomic_dir(out_dir / "blocks") as folder:
         folder.mkdir()
-        model.write(folder)
-    with atomic_file(out_dir / "sparse.ply") as temp:
-        model.export_PLY(temp)
+        for number, block in enumerate(blocks[1:], start=2):
+            _write_model(block, folder / f"block_{number}" / "sparse",
+                         folder / f"block_{number}" / "sparse.ply")
+    placed = {image.name for block in blocks for image in _registered(block)}
     return {"images": len(names), "registered": model.num_reg_images(),
             "points": model.num_points3D(), "stage_seconds": outcome.stage_seconds,
-            "mean_reprojection_error_px": model.compute_mean_reprojection_error()}
+            "mean_reprojection_error_px": model.compute_mean_reprojection_error(),
+            "blocks": [block_record(number, block) for number, block in
+                       enumerate(blocks, start=1)],
+            "unplaced_images": sorted(set(names) - placed)}
+
+
+def ordered_blocks(models: dict) -> list:
+    """SfM's models, most registered images first (then most points): block_1, block_2, …"""
+    return sorted(models.values(), key=lambda m: (-m.num_reg_images(), -m.num_points3D()))
+
+
+def block_record(number: int, model) -> dict:
+    return {"name": f"block_{number}", "images": model.num_reg_images(),
+            "points": model.num_points3D(),
+            "image_names": sorted(image.name for image in _registered(model))}
+
+
+def _registered(model) -> list:
+    return [image for image in model.images.values() if image.has_pose]
+
+
+def _write_model(model, folder: Path, ply: Path) -> None:
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_dir(folder) as temp:
+        temp.mkdir()
+        model.write(temp)
+    with atomic_file(ply) as temp:
+        model.export_PLY(temp)

@@ -78,4 +78,18 @@ def summarize_reconstruction(out_dir) -> dict:
                                if dense and registered else None),
         "mesh_faces": mesh.get("faces"), "scale_factor": scale.get("factor"),
         "view_png": str(view) if view else None,
+        "blocks": block_rows(sparse, _record(out_dir, "blocks")),
+        "unplaced_images": sparse.get("unplaced_images", []),
     }
+
+
+def block_rows(sparse: dict, dense_blocks: dict) -> list[dict]:
+    """One row per block SfM made (name, images, points, dense points, mesh faces or why it
+    has no dense model); empty when the images formed one block."""
+    blocks = sparse.get("blocks", [])
+    if len(blocks) < 2:
+        return []
+    extra = {b["name"]: b for b in dense_blocks.get("blocks", [])}
+    return [{"block": b["name"], "images": b["images"], "sparse points": b["points"],
+             **{k: v for k, v in extra.get(b["name"], {}).items() if k != "name"}}
+            for b in blocks]

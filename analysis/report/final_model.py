@@ -50,6 +50,14 @@ def final_model_section(output: Path | None) -> Section | None:
     section.add(Paragraph(f"The reconstruction in {folder}, made by `doe reconstruct` with the "
                           f"configuration below.", "lead"),
                 table(rows, "The final sparse and dense model."))
+    if summary.get("blocks"):
+        blocks = pd.DataFrame(summary["blocks"])
+        unplaced = summary.get("unplaced_images") or []
+        section.add(table(blocks, f"SfM split the images into {len(blocks)} blocks that no "
+                                  f"match connects (block_1 is the model above; the others are "
+                                  f"in blocks/ of the output); {len(unplaced)} images are in "
+                                  f"none. Blocks of one SfM run share no image, so they cannot "
+                                  f"be merged afterwards: images that see both would join them."))
     if summary.get("view_png"):
         section.add(Figure(Path(summary["view_png"]).read_bytes(),
                            "The final point cloud seen along its thinnest direction, in the "

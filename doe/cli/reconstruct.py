@@ -25,6 +25,9 @@ from ..core.schema import POISSON_DEPTH
 @click.option("--trim", default="auto", show_default=True,
               help="auto: keep the faces within a few point spacings of the dense cloud; a "
                    "number: COLMAP's Poisson density trim (0 keeps every face)")
+@click.option("--blocks", type=click.Choice(["all", "largest"]), default="all",
+              show_default=True, help="when SfM splits the images into blocks: a dense model "
+                                      "(and mesh) of every block, or of the largest only")
 @click.option("--mesh-depth", type=click.IntRange(min=5, max=14), default=POISSON_DEPTH,
               show_default=True,
               help="Poisson octree depth (detail vs time)")
@@ -33,7 +36,8 @@ from ..core.schema import POISSON_DEPTH
                    'seen in several images: "A:x,y+B:x,y"')
 @click.option("--out", type=click.Path(file_okay=False), default=None,
               help="output folder (default: OUTPUT/reconstruction/<config hash>)")
-def reconstruct(study, config, best_file, sets, dense, mesh, trim, mesh_depth, scale, out):
+def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_depth, scale,
+                out):
     """Pre-process the whole collection with one configuration, run SfM on it as one dataset,
     densify, and optionally mesh and scale it. Stages already done are skipped."""
     from reconstruct import Options
@@ -50,7 +54,8 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, mesh_depth, s
     if best_file:
         config = read_configuration(Path(best_file), loaded.file)
     result = run_reconstruction(loaded, Options(
-        config=config, sets=sets, dense=dense, mesh=mesh, trim=trim, mesh_depth=mesh_depth,
+        config=config, sets=sets, dense=dense, mesh=mesh, trim=trim, blocks=blocks,
+        mesh_depth=mesh_depth,
         scale=scale, out=out, progress=sys.stderr.isatty()))
     click.echo(_describe(result))
 
@@ -81,7 +86,24 @@ def _describe(result: dict) -> str:
         parts.append(f"{mesh['faces']} mesh faces{kept}")
     if "scale" in stages:
         parts.append(f"scale ×{stages['scale']['factor']:.6g}")
-    return "; ".join(parts) + f". Output in {result['out_dir']}"
+    return "; ".join(parts) + f". Output in {result['out_dir']}" + _blocks_text(stages)
+
+
+def _blocks_text(stages: dict) -> str:
+    """'\n2 blocks: block_1 384 images, block_2 116 images (dense: 1.2e+05 points); 22 images
+    in none' when SfM split the images; '' for one block."""
+    blocks = stages["sparse"].get("blocks", [])
+    if len(blocks) < 2:
+        return ""
+    dense = {b["name"]: b for b in stages.get("blocks", {}).get("blocks", [])}
+    parts = []
+    for block in blocks:
+        extra = dense.get(block["name"], {})
+        made = f" (dense: {extra['dense_points']} points)" if "dense_points" in extra else \
+            (f" (no dense model: {extra['error']})" if "error" in extra else "")
+        parts.append(f"{block['name']} {block['images']} images{made}")
+    none = len(stages["sparse"].get("unplaced_images", []))
+    return f"\n{len(blocks)} blocks: " + ", ".join(parts) + f"; {none} images in none"
 
 
 COMMANDS = [reconstruct]
