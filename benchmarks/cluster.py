@@ -20,6 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import pandas as pd
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from doe.core.study import load_study  # noqa: E402
@@ -65,8 +67,16 @@ def main() -> int:
             slurm_s, remote = _timed_run(on_slurm, Path(folder) / "slurm-out", "slurm", 1)
         finally:
             slurm.stop()
-    same = local[SAME].sort_values("run_id").reset_index(drop=True).equals(
-        remote[SAME].sort_values("run_id").reset_index(drop=True))
+    a = local[SAME].sort_values("run_id").reset_index(drop=True)
+    b = remote[SAME].sort_values("run_id").reset_index(drop=True)
+    same = a.equals(b)
+    if not same:
+        differ = [c for c in SAME if not a[c].equals(b[c])]
+        print(f"differing columns: {differ}")
+        for c in differ[:3]:
+            rows = a[c].ne(b[c])
+            print(pd.DataFrame({"run_id": a.run_id[rows], "local": a[c][rows],
+                                "slurm": b[c][rows]}).head(6).to_string())
     print(f"{study.name}: {len(local)} runs; local --jobs {args.jobs}: {local_s:.1f} s; "
           f"Slurm, {args.jobs} worker jobs of 1 core: {slurm_s:.1f} s; ratio "
           f"{slurm_s / local_s:.2f} (target <= 1.3); same results: {same} "

@@ -2,7 +2,6 @@
 (the Dask path)."""
 
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -14,9 +13,10 @@ class _FileConnection:
         self.path = path
 
     def send(self, row: dict) -> None:
-        clean = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
+        # NaN stays NaN (Python's json writes and reads it): the row must be the one a forked
+        # run sends, so a run's stored result does not depend on the backend that made it
         temp = self.path.with_suffix(".tmp")
-        temp.write_text(json.dumps(clean, default=str))
+        temp.write_text(json.dumps(row, default=str))
         temp.replace(self.path)
 
     def close(self) -> None:

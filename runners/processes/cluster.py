@@ -80,7 +80,12 @@ def start_cluster(backend: str, settings, log_dir: Path):
                "job_extra_directives": list(settings.job_extra),
                "job_script_prologue": list(settings.prologue),
                "log_directory": str(log_dir), "python": settings.python or sys.executable,
-               "job_name": "sfm-doe", "scheduler_options": {"dashboard_address": None}}
+               "job_name": "sfm-doe", "scheduler_options": {"dashboard_address": None},
+               # no nanny: the worker is then the job's main process, not a daemonic child,
+               # so its runs fork from a server that has pycolmap and OpenCV loaded (as on one
+               # machine) instead of starting an interpreter each; a run that crashes still
+               # takes only its own process down
+               "nanny": False}
     cluster = getattr(dask_jobqueue, name)(**{k: v for k, v in options.items()
                                                if v is not None})
     cluster.adapt(minimum_jobs=settings.minimum_jobs, maximum_jobs=settings.jobs)
