@@ -11,8 +11,8 @@ from doe.core.grid import content_hash
 from doe.core.images import image_size, read_grey
 from doe.core.paths import developed_cache, enhanced_cache, run_dir
 from doe.core.runspec import RunSpec
-from doe.core.sets import (list_images, materialize_synthetic, materialize_video, set_images,
-                           synthetic_stacks)
+from doe.core.sets import (list_images, mask_for, materialize_synthetic, materialize_video,
+                           set_images, synthetic_stacks)
 from doe.core.stacks import ViewStack
 from runners.steps.dataset import camera_params_from_spec, raw_camera
 from runners.steps.payload import GroundTruth, RunPayload
@@ -155,6 +155,15 @@ def model_extent(model_dir: Path) -> float:
     return float(np.linalg.norm(points.max(0) - points.min(0)))
 
 
+def source_masks(study, spec: RunSpec, sources: list[Path]) -> tuple[str, ...] | None:
+    """The mask of every source of a folder set with `masks:` (None for other sets)."""
+    image_set = study.sets.get(spec.set)
+    if image_set is None or image_set.masks is None or spec.synthetic is not None \
+            or spec.fusion is not None:
+        return None
+    return tuple(str(mask_for(image_set.masks, source.name)) for source in sources)
+
+
 def payload(study, run) -> RunPayload:
     sources = spec_images(study, run.spec)
     return RunPayload(run_id=run.run_id, cell_id=run.cell_id, replicate=run.replicate,
@@ -164,4 +173,5 @@ def payload(study, run) -> RunPayload:
                       run_dir=str(run_dir(study.output, run.run_id)),
                       cache_dir=str(cache_dir(study.output, run.spec)),
                       developed_dir=str(developed_cache(study.output) / developed_key(run.spec))
-                      if run.spec.raw is not None else None)
+                      if run.spec.raw is not None else None,
+                      masks=source_masks(study, run.spec, sources))

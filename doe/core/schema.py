@@ -72,6 +72,9 @@ class ImageSetSpec(Strict):
     camera: CameraSpec | None = None
     ground_truth: str | None = Field(None, description="COLMAP model folder with known poses")
     reference_image: str | None = Field(None, description="reference image for HIST")
+    masks: str | None = Field(None, description="folder of masks of a folder set, one per image "
+                              "with the same name (any image suffix), white = keep: a masked "
+                              "background gives no features")
     description: str | None = None
     stack: bool = Field(False, description="views are focus stacks: one sub-folder per view "
                         "(frames in file-name order), or frames named by `pattern`")

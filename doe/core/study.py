@@ -29,7 +29,7 @@ from .paths import cache_dir
 from .placed import placed_values
 from .raw_files import list_raw_files
 from .schema import ConstraintSpec, FactorSpec, StudyFile
-from .sets import ImageSet, list_images, materialize_video
+from .sets import ImageSet, list_images, mask_for, materialize_video
 from .stacks import StackError, find_stacks
 from .validation import first_error
 from .video import VideoError, normalise_selection, open_video
@@ -92,6 +92,10 @@ def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> I
     if common["ground_truth"] is not None and not common["ground_truth"].is_dir():
         raise study.error(where + ("ground_truth",),
                           f"no COLMAP model folder at {common['ground_truth']}")
+    if raw.masks is not None and (raw.synthetic is not None or raw.video is not None or
+                                  raw.stack or raw.pattern):
+        raise study.error(where + ("masks",), "masks belong to a folder set of images (one "
+                          "mask per image); this set is generated, a video or focus stacks")
     if raw.synthetic is not None:
         if raw.stack or raw.pattern:
             raise study.error(where + ("stack" if raw.stack else "pattern",),
@@ -110,7 +114,28 @@ def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> I
         raise study.error(where + ("reference_image",),
                           f"{raw.reference_image!r} is not an image of {folder}"
                           f"{did_you_mean(raw.reference_image, images)}")
-    return ImageSet(folder=folder, images=tuple(images), **common)
+    masks = _masks(study, where + ("masks",), (base / raw.masks).resolve(), folder, images,
+                   check_images) if raw.masks is not None else None
+    return ImageSet(folder=folder, images=tuple(images), masks=masks, **common)
+
+
+def _masks(study: Study, where: tuple, masks: Path, folder: Path, images: list[str],
+           check_images: bool) -> Path:
+    """The mask folder of a folder set: every image has a mask of its own size."""
+    if not masks.is_dir():
+        raise study.error(where, f"no such folder: {masks}")
+    missing = [name for name in images if mask_for(masks, name) is None]
+    if missing:
+        shown = ", ".join(missing[:3]) + (f" and {len(missing) - 3} more" if len(missing) > 3
+                                          else "")
+        raise study.error(where, f"{len(missing)} images have no mask in {masks}: {shown}")
+    for name in images if check_images else ():
+        mask = mask_for(masks, name)
+        if image_size(mask) != image_size(folder / name):
+            size, expected = image_size(mask), image_size(folder / name)
+            raise study.error(where, f"mask {mask.name} is {size[0]}×{size[1]} px but image "
+                              f"{name} is {expected[0]}×{expected[1]}")
+    return masks
 
 
 def _check_source_keys(study: Study, where: tuple, raw) -> None:

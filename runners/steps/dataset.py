@@ -19,12 +19,13 @@ from functools import cache as once
 from pathlib import Path
 from typing import Callable
 
+import cv2
 import numpy as np
 
 from doe.core.atomic import atomic_file
 from doe.core.errors import DoeError
 from doe.core.grid import content_hash
-from doe.core.images import read_image, to_uint, write_image
+from doe.core.images import image_size, read_grey, read_image, to_uint, write_image
 from doe.core.raw_files import SENSOR_GREEN, raw_size
 from doe.core.runspec import MethodSpec, RunSpec
 from doe.core.sets import file_digest
@@ -274,3 +275,16 @@ def camera_prior(full_camera, new_size) -> CameraPrior:
     if params is None:
         return CameraPrior(model=model, params=None)
     return CameraPrior(model=model, params=scaled_params(model, width, height, params, new_size))
+
+
+def prepare_masks(masks, names: list[str], image_dir: Path, out_dir: Path) -> Path:
+    """The run's masks, as COLMAP reads them: out_dir/IMAGE_NAME.png for every prepared image,
+    each at that image's size (a PYR level shrinks the masks with the images; nearest
+    neighbour, then black/white at half grey, so a mask stays a mask)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for mask_path, name in zip(masks, names):
+        width, height = image_size(image_dir / name)
+        mask = read_grey(Path(mask_path))
+        mask = cv2.resize(mask, (width, height), interpolation=cv2.INTER_NEAREST)
+        write_image(out_dir / f"{name}.png", np.where(mask >= 128, 255, 0).astype(np.uint8))
+    return out_dir

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from doe.core.images import image_size
 
-from .dataset import camera_prior, prepare_images
+from .dataset import camera_prior, prepare_images, prepare_masks
 from .metrics import NAN, accuracy_metrics, sfm_metrics
 from .payload import GroundTruth, RunPayload
 from .sfm import CameraPrior, cam_from_world_poses, load_model, run_sfm
@@ -59,9 +59,11 @@ def execute(payload: RunPayload) -> dict:
     size = image_size(image_dir / names[0])
     camera = camera_prior(tuple(payload.camera), size)
     features = payload.shared_features
+    masks = prepare_masks(payload.masks, names, image_dir, run_dir / "masks") \
+        if payload.masks else None
     outcome = run_sfm(image_dir, run_dir, image_names=names, camera=camera, sfm=spec.sfm,
                       seed=spec.seed, camera_groups=_per_size_groups(spec, image_dir, names),
-                      shared_features=Path(features) if features else None)
+                      shared_features=Path(features) if features else None, mask_dir=masks)
     row = {**base_row(payload), **sfm_metrics(outcome, len(names), spec.pyramid),
            "error": "", "width": size[0], "height": size[1],
            **_prepare_columns(prepared, shared),

@@ -47,6 +47,8 @@ class RunPayload:
     developed_dir: str | None = None
     # a cluster's Dask scheduler, which then holds the locks of shared work (shared_work.py)
     lock_scheduler: str | None = None
+    # one mask per source (white = keep), for a set with `masks:`
+    masks: tuple[str, ...] | None = None
     fail_for_test: bool = field(default=False, repr=False)
     sleep_for_test: float = field(default=0.0, repr=False)
 
@@ -65,6 +67,7 @@ class RunPayload:
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> RunPayload:
         truth = data.get("ground_truth")
-        return cls(**{**data, "spec": RunSpec.from_dict(data["spec"]),
+        masks = tuple(data["masks"]) if data.get("masks") else None
+        return cls(**{**data, "spec": RunSpec.from_dict(data["spec"]), "masks": masks,
                       "sources": tuple(data["sources"]), "camera": tuple(data["camera"]),
                       "ground_truth": GroundTruth(**truth) if truth else None})

@@ -120,8 +120,10 @@ def extraction_options(sfm: dict, seed: int, num_threads: int, largest: int):
     return options
 
 
-def reader_options(camera: CameraPrior, sfm: dict):
+def reader_options(camera: CameraPrior, sfm: dict, mask_dir: Path | None = None):
     options = pycolmap.ImageReaderOptions()
+    if mask_dir is not None:  # IMAGE.png per image; black pixels give no features
+        options.mask_path = str(mask_dir)
     options.camera_model = sfm.get("camera_model", camera.model)
     if camera.params is not None:
         options.camera_params = ",".join(f"{p:.10g}" for p in camera.params)
@@ -130,7 +132,8 @@ def reader_options(camera: CameraPrior, sfm: dict):
 
 def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: CameraPrior,
             sfm: dict, seed: int, camera_groups: list[tuple[list[str], CameraPrior]] | None = None,
-            num_threads: int = 1, shared_features: Path | None = None) -> SfmOutcome:
+            num_threads: int = 1, shared_features: Path | None = None,
+            mask_dir: Path | None = None) -> SfmOutcome:
     """Extract SIFT, match, map. Returns every model found (possibly none).
 
     One camera for all images, or with `camera_groups` one camera per group of image names
@@ -138,6 +141,7 @@ def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: 
     job (the final reconstruction); study runs keep 1 so that they reproduce exactly.
     `shared_features`: a database file other runs with the same images share (runners.features):
     copied in instead of extracting when it exists, kept there after extracting when not.
+    `mask_dir`: one mask per image, named as COLMAP reads them (IMAGE_NAME.png).
     """
     pycolmap.set_random_seed(seed)
     database = work_dir / "database.db"
@@ -152,7 +156,8 @@ def run_sfm(image_dir: Path, work_dir: Path, *, image_names: list[str], camera: 
             # each call adds one camera shared by the images it extracts (CameraMode.SINGLE)
             _timed(stages, cpu, "extract", pycolmap.extract_features, database, image_dir,
                    image_names=names, camera_mode=pycolmap.CameraMode.SINGLE,
-                   reader_options=reader_options(prior, sfm), extraction_options=extraction,
+                   reader_options=reader_options(prior, sfm, mask_dir),
+                   extraction_options=extraction,
                    device=pycolmap.Device.cpu)
 
     reused = None
