@@ -16,17 +16,13 @@ from doe.core.study import load_study
 from doe.design.sequential import read_record
 from runners.store import read_results, results_dir
 
-SEQUENTIAL = """\
-name: seq
-seed: 3
-sets:
-  a: {synthetic: {preset: aerial_clean, images: 6, size: 480x360, turbidity: clear, seed: 1}}
-factors:
-  EN: [OR, GW, HIST]
-  PYR: [0, 1]
-design: {type: sequential, start: {type: optimal, runs: 4, model: linear}, step: 1,
-         stop: {stable_rounds: 1}}
-"""
+from .test_augment_resume import DESIGNED
+
+# the augment test's study (same set and grid), its fixed design made sequential
+SEQUENTIAL = DESIGNED.replace("design: {type: optimal, runs: 4, model: linear}",
+                              "design: {type: sequential, start: {type: optimal, runs: 4, "
+                              "model: linear}, step: 1, stop: {stable_rounds: 1}}")
+assert SEQUENTIAL != DESIGNED
 
 
 def _rounds_recorded(path) -> int:
