@@ -13,10 +13,11 @@ import numpy as np
 from doe.core.images import read_image, to_uint8, write_image
 from doe.core.runspec import RunSpec
 from enhancement import downscale
-from runners.plan import cache_dir, set_camera, spec_images
+from runners.plan import cache_dir, set_camera, source_masks, spec_images
 from runners.steps.dataset import (
     camera_prior,
     prepare_images,
+    prepare_masks,
 )
 
 
@@ -28,9 +29,15 @@ def colour_image(source: Path, pyramid: int) -> tuple[np.ndarray, list[int]]:
 
 def prepare_set(study, set_name: str, spec: RunSpec, images_dir: Path,
                 colour_dir: Path) -> dict:
-    """Write one set's images; return name → {source, original size} and the set's camera."""
+    """Write one set's images (and its masks, where it has them, beside the images' folder
+    in `masks/SET/NAME.tif.png`, as COLMAP finds them); return name → {source, original
+    size}, the set's camera and whether it has masks."""
     sources = spec_images(study, spec)  # spec.synthetic already holds the levels' overrides
     names = prepare_images(sources, spec, images_dir / set_name, cache_dir(study.output, spec))
+    masks = source_masks(study, spec, sources)
+    if masks:
+        prepare_masks(masks, names, images_dir / set_name,
+                      images_dir.parent / "masks" / set_name)
     entries = {}
     for source, name in zip(sources, names):
         colour, original_size = colour_image(source, spec.pyramid)
@@ -39,7 +46,7 @@ def prepare_set(study, set_name: str, spec: RunSpec, images_dir: Path,
                                          "size": list(colour.shape[1::-1]),
                                          "original_size": original_size}
     camera = set_camera(study, spec, sources)
-    return {"images": entries, "camera": list(camera)}
+    return {"images": entries, "camera": list(camera), "masks": bool(masks)}
 
 
 def set_cameras(prepared: dict) -> dict:
@@ -62,4 +69,5 @@ def prepare_collection(study, plan, out_dir: Path,
                                          out_dir / "images", out_dir / "colour")
         advance(note=set_name)
     images = {n: e for info in prepared.values() for n, e in info["images"].items()}
-    return {"images": images, "cameras": set_cameras(prepared), "sets": list(prepared)}
+    return {"images": images, "cameras": set_cameras(prepared), "sets": list(prepared),
+            "masks": any(info["masks"] for info in prepared.values())}

@@ -32,8 +32,10 @@ def run_sparse(prep_dir: Path, manifest: dict, sfm: dict, seed: int, out_dir: Pa
     work = out_dir / "sfm"
     work.mkdir(parents=True, exist_ok=True)
     # one large job, not one of many parallel runs: let pycolmap use every core
+    masks = prep_dir / "masks" if manifest.get("masks") else None
     outcome = run_sfm(prep_dir / "images", work, image_names=names, camera=groups[0][1],
-                      sfm=sfm, seed=seed, camera_groups=groups, num_threads=-1)
+                      sfm=sfm, seed=seed, camera_groups=groups, num_threads=-1,
+                      mask_dir=masks)
     blocks = ordered_blocks(outcome.models)
     shutil.rmtree(work / "sparse_all", ignore_errors=True)
     if not blocks:

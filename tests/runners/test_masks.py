@@ -91,3 +91,16 @@ def test_a_missing_mask_and_a_mask_of_another_size_are_one_error_each(photos, tm
     err = capsys.readouterr().err.strip()
     assert f"mask {first.name} is 100×100 px but image" in err and "480×360" in err
     assert len(err.splitlines()) == 1
+
+
+def test_the_final_model_uses_the_masks_too(photos):
+    """`doe reconstruct` hands the masks to its SfM as the runs do: no 3D point is seen in
+    the masked half of any image."""
+    from reconstruct import Options, reconstruct
+
+    study = load_study(_study(photos))
+    result = reconstruct(study, Options(config="EN=OR,PYR=0", dense="none"))
+    model = pycolmap.Reconstruction(f"{result['out_dir']}/sparse")
+    xs = [point.xy[0] for image in model.images.values() if image.has_pose
+          for point in image.points2D if point.has_point3D()]
+    assert model.num_reg_images() >= 3 and len(xs) > 100 and min(xs) >= 240 - 1
