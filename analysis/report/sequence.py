@@ -6,6 +6,7 @@ from __future__ import annotations
 import pandas as pd
 
 from doe.core.best import Best
+from doe.design.sequential import STOP_REASONS
 
 from .document import Paragraph, Section
 from .formatting import table
@@ -15,11 +16,7 @@ from .inputs import ReportInput
 # full grid's would be: a quarter wider intervals is about a third fewer effective runs.
 WIDE = 1.25
 
-STOPPED = {"settled": "it stopped because the choice and every tie set stayed the same for "
-                      "{n} rounds",
-           "budget": "it stopped because another round would pass its budget of {budget} runs",
-           "exhausted": "it stopped because no cell the selection reads was left to add",
-           None: "it has not stopped yet: `doe run` goes on from its last round"}
+NOT_STOPPED = "it has not stopped yet: `doe run` goes on from its last round"
 
 
 def _tied(ties: dict | None) -> str:
@@ -44,7 +41,8 @@ def sequence_section(report: ReportInput) -> Section | None:
         return None
     last = report.rounds[-1]
     section = Section("Sequential design", anchor="sequence")
-    stop = STOPPED.get(report.stopped, STOPPED[None])
+    stop = ("it stopped because " + STOP_REASONS[report.stopped]) \
+        if report.stopped in STOP_REASONS else NOT_STOPPED
     share = f"{100 * last.runs / report.grid_runs:.0f} %" if report.grid_runs else "–"
     section.add(Paragraph(
         f"{len(report.rounds)} rounds, {last.runs} runs: {share} of the full grid's "

@@ -12,16 +12,10 @@ from typing import Callable
 
 import pandas as pd
 
-from doe.design.sequential import (Round, budget, next_cells, read_rounds, stop_reason,
-                                   write_rounds)
+from doe.design.sequential import (STOP_REASONS, Round, budget, next_cells, read_rounds,
+                                   runs_of, stop_reason, write_rounds)
 
 from ..core.grid import design_cells
-from ..core.placed import cell_replicates
-
-STOPPED = {"settled": "the choice and every tie set stayed the same for {n} rounds",
-           "budget": "the budget of {budget} runs is spent",
-           "exhausted": "no cell the selection reads is left to add"}
-
 
 def round_answer(study, table: pd.DataFrame) -> tuple[dict, dict, list[str]]:
     """(chosen levels, factor -> levels tied with the best, notes) from the finished runs of
@@ -50,10 +44,6 @@ def stop_selection(study):
     return selection.model_copy(update=update)
 
 
-def _runs(study, cells) -> int:
-    return sum(cell_replicates(study, cell) for cell in cells)
-
-
 def run_rounds(study, run_round: Callable[[object], pd.DataFrame],
                echo: Callable[[str], None] = lambda line: None) -> tuple[list[Round], str]:
     """Run the sequence from where its record stops; returns (rounds, why it stopped).
@@ -64,7 +54,7 @@ def run_rounds(study, run_round: Callable[[object], pd.DataFrame],
     rounds = read_rounds(study)
     if not rounds:
         start = design_cells(study)
-        rounds = [Round(0, start, _runs(study, start))]
+        rounds = [Round(0, start, runs_of(study, start))]
         write_rounds(study, rounds)
     while True:
         last = rounds[-1]
@@ -84,14 +74,14 @@ def run_rounds(study, run_round: Callable[[object], pd.DataFrame],
         if reason:
             write_rounds(study, rounds, stopped=reason)
             return rounds, reason
-        rounds.append(Round(len(rounds), added, last.runs + _runs(study, added)))
+        rounds.append(Round(len(rounds), added, last.runs + runs_of(study, added)))
         write_rounds(study, rounds)
 
 
 def round_line(study, round_: Round) -> str:
     """'round 2: +10 runs, 80 in all: EN=ACE, PYR=1 (ties EN: ACE/HIST)'."""
     added = f"{round_.runs} runs" if round_.index == 0 else \
-        f"+{_runs(study, round_.added)} runs, {round_.runs} in all"
+        f"+{runs_of(study, round_.added)} runs, {round_.runs} in all"
     return f"round {round_.index}: {added}: {answer_text(round_)}"
 
 
@@ -105,4 +95,4 @@ def answer_text(round_: Round) -> str:
 
 
 def stop_text(study, reason: str) -> str:
-    return STOPPED[reason].format(n=study.spec.design.stop.stable_rounds, budget=budget(study))
+    return STOP_REASONS[reason].format(n=study.spec.design.stop.stable_rounds, budget=budget(study))

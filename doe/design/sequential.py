@@ -41,6 +41,10 @@ from .cells import (StudyDesign, augment_cells, choose_cells, comparison_widths,
 from .errors import DesignError
 
 ROUNDS_FILE = "sequential.json"
+# why a sequence stopped, in words ({n}: stable rounds, {budget}: runs), for doe run and report
+STOP_REASONS = {"settled": "the choice and every tie set stayed the same for {n} rounds",
+                "budget": "not one more cell fits in the budget of {budget} runs",
+                "exhausted": "no cell the selection reads was left to add"}
 
 Cell = dict[str, str]
 
@@ -173,6 +177,11 @@ def stop_reason(rounds: list[Round], design, runs_per_cell: int, budget: int) ->
     return None
 
 
+def runs_of(study, cells: list[Cell]) -> int:
+    """The runs of `cells` (their replicates)."""
+    return int(run_counts(study, cells).sum()) if cells else 0
+
+
 def start_cells(study, candidates: list[Cell]) -> list[Cell]:
     """Round 0: the starting design, chosen from the candidates the selection's analysis
     reads (errors name `design.start`)."""
@@ -194,7 +203,7 @@ def sequential_cells(study, candidates: list[Cell]) -> list[Cell]:
     """The cells of a sequential design so far: its start, then every recorded round's."""
     design = study.spec.design
     start = start_cells(study, candidates)
-    runs = int(run_counts(study, start).sum())
+    runs = runs_of(study, start)
     if design.budget is not None and design.budget < runs:
         raise study.error(("design", "budget"), f"a budget of {design.budget} runs is below "
                           f"the starting design's {runs}")
@@ -211,7 +220,7 @@ def budget(study) -> int:
     if study.spec.design.budget is not None:
         return study.spec.design.budget
     cells = [cell for cell in iter_cells(study) if in_scope(study, cell)]
-    return int(run_counts(study, cells).sum())
+    return runs_of(study, cells)
 
 
 def next_cells(study, last: Round, room: int) -> list[Cell]:
