@@ -45,10 +45,7 @@ def remove_stale_temp(output: Path) -> None:
 
 def stored_statuses(output: Path) -> dict[str, str]:
     """run id → status of every stored result (reads only the status column)."""
-    statuses = {}
-    for path in sorted(results_dir(output).glob("*.parquet")):
-        statuses[path.stem] = pq.read_table(path, columns=["status"]).column(0)[0].as_py()
-    return statuses
+    return stored_state(output)[0]
 
 
 # Results stored before runs extracted at the prepared image size, with 16384 SIFT detections
@@ -72,16 +69,23 @@ def bounded_by_old_defaults(row: dict) -> bool:
 
 def stale_results(output: Path) -> set[str]:
     """Run ids whose stored result the old extraction defaults bounded: to run again."""
-    stale = set()
+    return stored_state(output)[1]
+
+
+def stored_state(output: Path) -> tuple[dict[str, str], set[str]]:
+    """(run id → status, the stale run ids) of the stored results, reading each file once:
+    its status, and for a result stored before `extraction_max_image_size` existed the few
+    columns that say whether the old defaults bounded it."""
+    statuses, stale = {}, set()
     for path in sorted(results_dir(output).glob("*.parquet")):
         names = pq.read_schema(path).names
-        if "extraction_max_image_size" in names:
-            continue
-        wanted = [c for c in ("status", "width", "height", "mean_features") if c in names]
+        wanted = ["status"] if "extraction_max_image_size" in names else \
+            [c for c in ("status", "width", "height", "mean_features") if c in names]
         row = pq.read_table(path, columns=wanted).to_pylist()[0]
+        statuses[path.stem] = row["status"]
         if bounded_by_old_defaults(row):
             stale.add(path.stem)
-    return stale
+    return statuses, stale
 
 
 def read_results(output: Path) -> pd.DataFrame:

@@ -18,7 +18,7 @@ from .processes.backends import BACKENDS, BatchJobs, execute_all
 from .processes.cluster import batch_backends, check_cluster
 from .processes.isolation import allow_runs, stop_all
 from .steps.payload import RunPayload
-from .store import remove_stale_temp, stale_results, stored_statuses, write_result
+from .store import remove_stale_temp, stored_state, stored_statuses, write_result
 
 RETRYABLE = ("failed", "timeout")
 
@@ -55,8 +55,7 @@ def parse_only(text: str | None, study) -> dict[str, list[str]]:
 def pending_runs(study, runs, *, retry_failed: bool):
     """Runs with no stored result (or a failed one, with retry_failed, or one the old
     extraction defaults bounded: runners.store.stale_results), one per run id."""
-    statuses = stored_statuses(study.output)
-    stale = stale_results(study.output)
+    statuses, stale = stored_state(study.output)
     todo, seen = [], set()
     for run in runs:
         status = statuses.get(run.run_id)
