@@ -113,6 +113,8 @@ def test_a_cancelled_worker_job_loses_nothing(slurm, tmp_path):
 
 
 def test_errors_before_anything_is_submitted(slurm, tmp_path, capsys, monkeypatch):
+    # jobs of an earlier test may still be completing: what counts is that none is added
+    before = {job for job, _ in slurm.jobs()}
     path = _study(tmp_path, "bad", TWELVE.replace('walltime: "00:10:00", ', ""))
     assert main(["run", str(path)]) != 0
     err = capsys.readouterr().err
@@ -120,7 +122,7 @@ def test_errors_before_anything_is_submitted(slurm, tmp_path, capsys, monkeypatc
     monkeypatch.setenv("PATH", "/nonexistent")
     assert main(["run", str(_study(tmp_path, "nosbatch"))]) != 0
     assert "sbatch not found on PATH" in capsys.readouterr().err
-    assert not slurm.jobs()
+    assert {job for job, _ in slurm.jobs()} <= before
 
 
 SLOW = """\
