@@ -28,8 +28,10 @@ import numpy as np  # noqa: E402
 
 
 def arguments():
+    from scenes.tank_objects import OBJECTS
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--object", default="plane", choices=["plane", "cylinder", "amphora"])
+    parser.add_argument("--object", default="plane", choices=OBJECTS)
     parser.add_argument("--clay", default="air,0,5,10,15,20")
     parser.add_argument("--size", default="640x480")
     parser.add_argument("--block", type=int, default=5)

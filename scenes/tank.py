@@ -10,6 +10,8 @@ render_tank(TankSpec) -> TankCapture, deterministic from spec.seed:
   water, see scenes.tank_rig); depth: per camera z at each pixel centre (NaN off the object);
 - surface: the object itself (TankObject: signed_distance of rig points, exact);
 - projector_lux: the all-white projector's illuminance on the object per left pixel.
+Objects (scenes.tank_objects): plane, cylinder, amphora (textured, for accuracy and density)
+and mask (dark and almost textureless: where passive matching fails and active does not).
 Exposure: one per sequence, shared by both cameras (triggered together with the same
 settings), set so the 99.5th percentile of the brighter camera's first frame (the white frame;
 the passive image) is EXPOSURE_TARGET of full scale, as an exposure time
@@ -32,7 +34,8 @@ from .tank_render import (SAMPLES, Geometry, ambient_backscatter, beam_backscatt
 from .tank_rig import Device, Rig, RigSpec, build_rig
 from .tank_water import Water, photopic_lux
 
-TANK_PRESETS = {"tank_plane": "plane", "tank_cylinder": "cylinder", "tank_amphora": "amphora"}
+TANK_PRESETS = {"tank_plane": "plane", "tank_cylinder": "cylinder", "tank_amphora": "amphora",
+                "tank_mask": "mask"}
 EXPOSURE_TARGET = 0.8
 FULL_WELL = 20000.0
 READ_NOISE = 0.002

@@ -6,6 +6,14 @@
 - cylinder: radius 150 mm, height 400 mm, the same paint.
 - amphora: a surface of revolution 360 mm high, up to 140 mm in radius, terracotta with
   painted dark bands and blotches over a fine grain (a strongly textured ceramic).
+- mask: a face mask's front, a convex egg-shaped surface of revolution 260 mm high and up to
+  200 mm wide (narrower at the chin than at the brow), painted dark (reflectance 0.08) with
+  only a faint broad mottle (texture contrast 0.05 over 15-30 mm patches, no fine grain): too
+  little for passive matching to lock onto, while the projector's patterns still give active
+  stereo its edges. Its axis is vertical like the amphora's: a horizontal axis would turn the
+  profile's open ends towards cameras 0.31 m either side of the object (or need a profile
+  closing to a point, whose infinite slope a spline cannot follow), while ends facing up and
+  down stay out of the cameras' and the projector's view.
 Each is centred on `centre` (the point the rig's axes cross), axis vertical.
 """
 
@@ -20,13 +28,18 @@ from scipy.ndimage import map_coordinates
 from . import textures
 from .tank_shapes import Rectangle, Revolution
 
-OBJECTS = ("plane", "cylinder", "amphora")
+OBJECTS = ("plane", "cylinder", "amphora", "mask")
 # the amphora's profile: (height, radius) in metres, toe to rim
 AMPHORA_PROFILE = ((-0.18, 0.035), (-0.16, 0.055), (-0.12, 0.10), (-0.06, 0.133), (0.0, 0.14),
                    (0.05, 0.12), (0.09, 0.075), (0.12, 0.048), (0.15, 0.042), (0.18, 0.052))
+# the mask's profile, chin to brow: concave (a convex surface), widest just above the middle
+MASK_PROFILE = ((-0.13, 0.045), (-0.10, 0.075), (-0.05, 0.095), (0.0, 0.10), (0.05, 0.098),
+                (0.09, 0.085), (0.13, 0.055))
 WHITE_PAINT = (0.80, 0.80, 0.78)          # B, G, R reflectance
 TERRACOTTA = (0.22, 0.36, 0.62)
 DARK_PAINT = (0.06, 0.06, 0.07)
+MASK_PAINT = (0.08, 0.08, 0.085)
+MASK_CONTRAST = 0.05
 
 
 @dataclass(frozen=True)
@@ -81,8 +94,8 @@ def _yaw(angle: float) -> np.ndarray:
     return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
 
-def _paint(rng, shape, base, contrast: float, cell: float) -> np.ndarray:
-    grain = textures.fbm(rng, shape, cell, octaves=3)
+def _paint(rng, shape, base, contrast: float, cell: float, octaves: int = 3) -> np.ndarray:
+    grain = textures.fbm(rng, shape, cell, octaves=octaves)
     return np.clip(np.array(base)[None, None, :] * (1 + contrast * grain[..., None]), 0, 1)
 
 
@@ -109,4 +122,15 @@ def _amphora(rng):
     return Revolution(heights, radii), 0.0, np.clip(texture, 0, 1).astype(np.float32)
 
 
-BUILDERS: dict[str, Callable] = {"plane": _plane, "cylinder": _cylinder, "amphora": _amphora}
+def _mask(rng):
+    heights, radii = zip(*MASK_PROFILE)
+    # 0.5 mm texels as on the plane: 260 mm high, 2π · 100 mm round; the paint's mottle is
+    # broad (30 and 15 mm patches) with no finer grain: at 0.05 contrast a fine grain (4 mm
+    # and below) still gave SGBM as many points as on the amphora, since the exposure lifts
+    # the dark paint to the same signal as a bright one
+    texture = _paint(rng, (520, 1257), MASK_PAINT, MASK_CONTRAST, 60, octaves=2)
+    return Revolution(heights, radii), 0.0, texture.astype(np.float32)
+
+
+BUILDERS: dict[str, Callable] = {"plane": _plane, "cylinder": _cylinder, "amphora": _amphora,
+                                 "mask": _mask}

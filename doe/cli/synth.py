@@ -12,7 +12,7 @@ from doe.core.errors import DoeError
 @click.argument("out_dir", type=click.Path(file_okay=False))
 @click.option("--preset", help="One of the seven reference-study sets, e.g. aerial_sand; or a "
               "macro focus-stack set: macro_coin, macro_figurine; or a stereo tank: "
-              "tank_plane, tank_cylinder, tank_amphora.")
+              "tank_plane, tank_cylinder, tank_amphora, tank_mask.")
 @click.option("--layout", help="aerial, oblique_wall, close_range or far_oblique.")
 @click.option("--images", type=int, help="Number of images.")
 @click.option("--size", help="Image size WIDTHxHEIGHT, e.g. 1024x768 (montage: per tile).")
@@ -35,8 +35,8 @@ def synth(out_dir, preset, layout, images, size, turbidity, seed, montage, views
     OUT_DIR/scene.json. Generating the same set again is skipped. A macro_* preset writes
     focus stacks instead: OUT_DIR/stacks/view_000/slice_00.png… (near → far),
     all_in_focus/, depth/ (metres), ground_truth/ (metres, images named view_000.png).
-    A tank_* preset (tank_plane, tank_cylinder, tank_amphora) writes a stereo rig's capture:
-    passive/, active/ (the gray-code sequence), depth_*.npy and truth.json.
+    A tank_* preset (tank_plane, tank_cylinder, tank_amphora, tank_mask) writes a stereo
+    rig's capture: passive/, active/ (the gray-code sequence), depth_*.npy and truth.json.
     """
     from pathlib import Path
 

@@ -1,5 +1,6 @@
 """The synthetic tank: the water's calibration to the measured illuminance, the ports, exact
-geometry, determinism, and what turbidity does to the images (small images throughout)."""
+geometry, determinism, what turbidity does to the images, and the dark mask that passive
+stereo cannot match (small images throughout)."""
 
 import numpy as np
 import pytest
@@ -65,7 +66,7 @@ def test_the_images_show_the_flat_ports_magnification():
     assert width(0.0, "dome") / air == pytest.approx(1.0, abs=0.01)
 
 
-@pytest.mark.parametrize("name", ["cylinder", "amphora"])
+@pytest.mark.parametrize("name", ["cylinder", "amphora", "mask"])
 def test_depth_maps_lie_on_the_exact_surface(name):
     capture = render_tank(TankSpec(object=name, clay_mg_l=None, rig=TINY, active=False))
     for camera, depth in zip((capture.rig.left, capture.rig.right), capture.depth):
@@ -115,7 +116,8 @@ def test_clay_veils_the_pattern():
 
 
 def test_bad_specs_name_the_key():
-    with pytest.raises(ValueError, match="object: 'vase' is not one of plane, cylinder, amphora"):
+    with pytest.raises(ValueError,
+                       match="object: 'vase' is not one of plane, cylinder, amphora, mask"):
         TankSpec(object="vase")
     with pytest.raises(ValueError, match="clay_mg_l: -5"):
         Water(-5)
@@ -139,3 +141,35 @@ def test_doe_synth_writes_a_tank_set(tmp_path, capsys):
                  "--clay", "mud"]) == 1
     assert capsys.readouterr().err.strip().endswith("Error: --clay 'mud': give mg/l or 'air'")
     assert not (tmp_path / "bad").exists()
+
+
+def test_the_dark_mask_defeats_passive_matching_not_active():
+    """In clear water at 320x240 (seed 0) the gray code covers the mask as it would any object
+    (measured: 84 points per 100 px, 80 % coverage, error 0.005 ± 0.095 mm) while SGBM finds
+    a quarter of the amphora's density on it (20 against 79 per 100 px; 18-23 against 74-79
+    over seeds 0-3) and what it keeps is wrong by centimetres (SD 29 mm against 2.1; at least
+    3.9 mm against 1.0 over those seeds). Coverage is no test of that: the scattered wrong
+    matches still reach 62 % of the 8-pixel cells (72 % on the amphora)."""
+    from stereo.active import active_cloud
+    from stereo.passive import passive_cloud
+    from stereo.responses import stereo_responses
+    from stereo.rig import StereoCalibration, rectify
+
+    def responses(capture, technique):
+        rig = capture.rig
+        rect = rectify(StereoCalibration(rig.left.K, np.zeros(5), rig.right.K, np.zeros(5),
+                                         rig.right.R, rig.right.t, rig.left.size))
+        points = (active_cloud(*capture.active, rect, rig.projector.size[0])
+                  if technique == "active" else passive_cloud(*capture.passive, rect))
+        return stereo_responses(points, capture.surface, capture.object_mask, rig.left.K)
+
+    rig = RigSpec(size=(320, 240))
+    mask = render_tank(TankSpec(object="mask", clay_mg_l=0.0, rig=rig))
+    amphora = render_tank(TankSpec(object="amphora", clay_mg_l=0.0, rig=rig, active=False))
+    active, passive = responses(mask, "active"), responses(mask, "passive")
+    textured = responses(amphora, "passive")
+    assert active.coverage_pct > 60 and active.points_per_100px > 50
+    assert abs(active.error_mean_mm) < 0.1 and active.error_sd_mm < 0.3
+    assert passive.points_per_100px < 0.5 * textured.points_per_100px
+    assert passive.points_per_100px < 0.5 * active.points_per_100px
+    assert passive.error_sd_mm > 3 * textured.error_sd_mm
