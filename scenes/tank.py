@@ -87,14 +87,16 @@ def render_tank(spec: TankSpec) -> TankCapture:
     surface = make_object(spec.object, (0.0, 0.0, rig.crossing_m), seed=spec.seed)
     rng = np.random.default_rng(spec.seed + 1)
     patterns = column_patterns(rig.projector.size[0])
-    tables = [pattern_tables(row, rig.projector, water) for _, row in patterns]
-    white = tables[0]
+    # the sequences need every pattern; the passive pair at most the first (all white), and
+    # none when the projector stays off for it
+    used = patterns if spec.active else patterns[:1] if spec.passive_projector else []
+    tables = [pattern_tables(row, rig.projector, water) for _, row in used]
     shots, geos = [], []
     for camera in (rig.left, rig.right):
         geo = geometry(camera, rig.projector, surface, spec.samples)
         geos.append(geo)
-        shots.append(_camera(camera, rig.projector, geo, water, spec))
-    passive = _expose([np.stack([shoot(white if spec.passive_projector else None)])
+        shots.append(_camera(camera, rig.projector, geo, water, spec, projector_on=bool(tables)))
+    passive = _expose([np.stack([shoot(tables[0] if spec.passive_projector else None)])
                        for shoot in shots], spec.noise, rng)
     passive = [frames[0] for frames in passive]
     active = (_expose([np.stack([shoot(t) for t in tables]) for shoot in shots], spec.noise, rng)
@@ -105,9 +107,12 @@ def render_tank(spec: TankSpec) -> TankCapture:
                        [name for name, _ in patterns], depth, lux)
 
 
-def _camera(camera: Device, projector: Device, geo: Geometry, water: Water, spec: TankSpec):
-    """A function: pattern tables (None: projector off) → the linear image (H, W, 3)."""
-    beam = beam_samples(camera, projector, geo, water, spec.samples)
+def _camera(camera: Device, projector: Device, geo: Geometry, water: Water, spec: TankSpec,
+            projector_on: bool):
+    """A function: pattern tables (None: projector off) → the linear image (H, W, 3).
+    `projector_on`: whether any image will have the projector on (else its beam in the water
+    is not sampled)."""
+    beam = beam_samples(camera, projector, geo, water, spec.samples) if projector_on else None
     veil = ambient_backscatter(geo, water, spec.ambient_lux, spec.samples)
     shade = shading(geo, water, spec.ambient_lux, spec.samples, camera.K[0, 0])
 

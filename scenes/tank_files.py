@@ -7,7 +7,7 @@
                                                the port's effective intrinsics in the medium),
                                                the water, the object (shape and pose),
                                                pattern names and projector columns
-The folder appears complete or not at all.
+The folder appears complete or not at all; an image that cannot be written is an ImageError.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from doe.core.atomic import atomic_folder
+from doe.core.images import write_image
 
 from .tank import TankCapture
 from .tank_shapes import Rectangle
@@ -31,14 +31,19 @@ def write_tank_set(out_dir, capture: TankCapture) -> Path:
         for folder in ("passive", "active"):
             (partial / folder).mkdir()
         for side, image in zip(("left", "right"), capture.passive):
-            cv2.imwrite(str(partial / "passive" / f"{side}.png"), image)
+            _write_bgr(partial / "passive" / f"{side}.png", image)
         for side, frames in zip(("left", "right"), capture.active):
             for index, frame in enumerate(frames):
-                cv2.imwrite(str(partial / "active" / f"{side}_{index:02d}.png"), frame)
+                _write_bgr(partial / "active" / f"{side}_{index:02d}.png", frame)
         for side, depth in zip(("left", "right"), capture.depth):
             np.save(partial / f"depth_{side}.npy", depth)
         (partial / "truth.json").write_text(json.dumps(tank_truth(capture), indent=1))
     return out_dir
+
+
+def _write_bgr(path: Path, image: np.ndarray) -> None:
+    # the renderer works in OpenCV's BGR order, the project's writer takes RGB
+    write_image(path, np.ascontiguousarray(image[..., ::-1]))
 
 
 def tank_truth(capture: TankCapture) -> dict:

@@ -1,11 +1,14 @@
 """The synthetic tank: the water's calibration to the measured illuminance, the ports, exact
-geometry, determinism, what turbidity does to the images, and the dark mask that passive
-stereo cannot match (small images throughout)."""
+geometry, determinism, what turbidity does to the images, the dark mask that passive stereo
+cannot match, and what is made without the sequences (small images throughout)."""
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from scenes.tank import TankSpec, render_tank, tank_spec
+from scenes.tank_files import write_tank_set
 from scenes.tank_rig import RigSpec, build_rig, effective_focal
 from scenes.tank_shapes import Revolution
 from scenes.tank_water import (CLAY_MG_L, MEASURED_LUX, N_WATER, Water, clay_fit,
@@ -173,3 +176,53 @@ def test_the_dark_mask_defeats_passive_matching_not_active():
     assert passive.points_per_100px < 0.5 * textured.points_per_100px
     assert passive.points_per_100px < 0.5 * active.points_per_100px
     assert passive.error_sd_mm > 3 * textured.error_sd_mm
+
+
+SMALL = TankSpec(object="mask", clay_mg_l=5.0, ambient_lux=30.0, noise=0.5,
+                 passive_projector=True, active=False, samples=1, seed=7,
+                 rig=RigSpec(size=(160, 120), projector_size=(64, 48), port="dome",
+                             baseline_m=0.6))
+
+
+@pytest.fixture(scope="module")
+def small_capture():
+    return render_tank(SMALL)
+
+
+def test_without_the_sequences_only_the_white_pattern_is_made(monkeypatch):
+    """active=False renders the same passive pair as a full capture, making at most the one
+    pattern the pair uses (the white, for the projector-lit pair) and no beam in the water
+    when the projector stays off."""
+    import scenes.tank as tank
+
+    made = {"tables": 0, "beams": 0}
+
+    def counting(name, function):
+        def wrapped(*args, **kwargs):
+            made[name] += 1
+            return function(*args, **kwargs)
+        return wrapped
+
+    monkeypatch.setattr(tank, "pattern_tables", counting("tables", tank.pattern_tables))
+    monkeypatch.setattr(tank, "beam_samples", counting("beams", tank.beam_samples))
+    spec = TankSpec(object="plane", clay_mg_l=5.0, rig=TINY, samples=1, active=False)
+    alone = render_tank(spec)
+    assert made == {"tables": 0, "beams": 0}
+    render_tank(replace(spec, passive_projector=True))
+    assert made == {"tables": 1, "beams": 2}
+    made.update(tables=0, beams=0)
+    full = render_tank(replace(spec, active=True))
+    assert made == {"tables": len(full.pattern_names), "beams": 2}
+    assert all(np.array_equal(a, b) for a, b in zip(alone.passive, full.passive))
+    assert alone.active[0].shape == (0, 120, 160, 3)
+
+
+def test_a_failed_image_write_is_an_error_and_leaves_no_set(small_capture, tmp_path,
+                                                           monkeypatch):
+    import doe.core.images as images
+    from doe.core.errors import ImageError
+
+    monkeypatch.setattr(images.cv2, "imencode", lambda *args, **kwargs: (False, None))
+    with pytest.raises(ImageError, match="left.png: cannot encode"):
+        write_tank_set(tmp_path / "set", small_capture)
+    assert not (tmp_path / "set").exists()
