@@ -12,6 +12,9 @@ render_tank(TankSpec) -> TankCapture, deterministic from spec.seed:
 - projector_lux: the all-white projector's illuminance on the object per left pixel.
 Objects (scenes.tank_objects): plane, cylinder, amphora (textured, for accuracy and density)
 and mask (dark and almost textureless: where passive matching fails and active does not).
+The truth alone, without the images, comes from the spec: rig_of(spec), tank_surface(spec)
+and tank_object_mask(spec) are what render_tank uses (a study's stereo run of a set it did not
+render rebuilds them from truth.json via scenes.tank_files.tank_spec_from_truth).
 Exposure: one per sequence, shared by both cameras (triggered together with the same
 settings), set so the 99.5th percentile of the brighter camera's first frame (the white frame;
 the passive image) is EXPOSURE_TARGET of full scale, as an exposure time
@@ -81,10 +84,26 @@ def tank_spec(preset: str, **overrides) -> TankSpec:
     return TankSpec(object=TANK_PRESETS[preset], **overrides)
 
 
+def rig_of(spec: TankSpec) -> Rig:
+    """The true rig of a capture: the port's effective intrinsics in the spec's medium."""
+    return build_rig(spec.rig, in_water=not Water(spec.clay_mg_l).is_air)
+
+
+def tank_surface(spec: TankSpec) -> TankObject:
+    """The capture's object (shape, pose, texture) without rendering anything."""
+    return make_object(spec.object, (0.0, 0.0, rig_of(spec).crossing_m), seed=spec.seed)
+
+
+def tank_object_mask(spec: TankSpec) -> np.ndarray:
+    """The left camera's pixels that see the object (H, W) bool: TankCapture.object_mask,
+    from the spec alone (one ray per pixel, no shading)."""
+    return np.isfinite(depth_map(rig_of(spec).left, tank_surface(spec)))
+
+
 def render_tank(spec: TankSpec) -> TankCapture:
     water = Water(spec.clay_mg_l)
-    rig = build_rig(spec.rig, in_water=not water.is_air)
-    surface = make_object(spec.object, (0.0, 0.0, rig.crossing_m), seed=spec.seed)
+    rig = rig_of(spec)
+    surface = tank_surface(spec)
     rng = np.random.default_rng(spec.seed + 1)
     patterns = column_patterns(rig.projector.size[0])
     # the sequences need every pattern; the passive pair at most the first (all white), and

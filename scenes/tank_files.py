@@ -6,14 +6,18 @@
     truth.json                                 the rig (K, R, t per device, OpenCV; the K are
                                                the port's effective intrinsics in the medium),
                                                the water, the object (shape and pose),
-                                               pattern names and projector columns
+                                               pattern names and projector columns, and the
+                                               TankSpec it was rendered from ("spec", the rig's
+                                               RigSpec under "rig")
 The folder appears complete or not at all; an image that cannot be written is an ImageError.
+tank_spec_from_truth(truth) gives the TankSpec back, so the set's true surface and object mask
+can be rebuilt without its images (scenes.tank.tank_surface, tank_object_mask).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +25,8 @@ import numpy as np
 from doe.core.atomic import atomic_folder
 from doe.core.images import write_image
 
-from .tank import TankCapture
+from .tank import TankCapture, TankSpec
+from .tank_rig import RigSpec
 from .tank_shapes import Rectangle
 
 
@@ -62,4 +67,26 @@ def tank_truth(capture: TankCapture) -> dict:
                        "t": surface.t.tolist(),
                        "frame": "X_rig = R · X_local + t; local y up, z towards the cameras"},
             "patterns": capture.pattern_names, "projector_columns": rig.projector.size[0],
-            "spec": {key: value for key, value in asdict(spec).items() if key != "rig"}}
+            "spec": asdict(spec)}
+
+
+def tank_spec_from_truth(truth: dict) -> TankSpec:
+    """The TankSpec a truth.json (tank_truth) was written from; ValueError naming what is
+    missing or unknown (a set written before the spec held its rig has no "spec.rig")."""
+    spec = dict(truth.get("spec") or {})
+    _check_keys("spec", spec, TankSpec)
+    rig = spec.pop("rig")
+    if not isinstance(rig, dict):
+        raise ValueError(f"truth.json: spec.rig is {rig!r}, not the rig's fields")
+    _check_keys("spec.rig", rig, RigSpec)
+    # JSON has no tuples: the image sizes come back as lists
+    rig = {key: tuple(value) if isinstance(value, list) else value for key, value in rig.items()}
+    return TankSpec(rig=RigSpec(**rig), **spec)
+
+
+def _check_keys(where: str, values: dict, kind) -> None:
+    expected = {field.name for field in fields(kind)}
+    for label, names in (("no", expected - set(values)), ("an unknown", set(values) - expected)):
+        if names:
+            raise ValueError(f"truth.json: {where} has {label} {sorted(names)[0]!r} "
+                             f"(a {kind.__name__} has {', '.join(sorted(expected))})")

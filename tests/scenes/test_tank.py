@@ -1,14 +1,15 @@
 """The synthetic tank: the water's calibration to the measured illuminance, the ports, exact
 geometry, determinism, what turbidity does to the images, the dark mask that passive stereo
-cannot match, and what is made without the sequences (small images throughout)."""
+cannot match, and the truth a set's spec rebuilds (small images throughout)."""
 
+import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from scenes.tank import TankSpec, render_tank, tank_spec
-from scenes.tank_files import write_tank_set
+from scenes.tank import TankSpec, render_tank, tank_object_mask, tank_spec, tank_surface
+from scenes.tank_files import tank_spec_from_truth, tank_truth, write_tank_set
 from scenes.tank_rig import RigSpec, build_rig, effective_focal
 from scenes.tank_shapes import Revolution
 from scenes.tank_water import (CLAY_MG_L, MEASURED_LUX, N_WATER, Water, clay_fit,
@@ -129,8 +130,6 @@ def test_bad_specs_name_the_key():
 
 
 def test_doe_synth_writes_a_tank_set(tmp_path, capsys):
-    import json
-
     from doe.cli import main
 
     out = tmp_path / "tank"
@@ -140,6 +139,9 @@ def test_doe_synth_writes_a_tank_set(tmp_path, capsys):
     assert truth["medium"] == "air" and truth["object"]["name"] == "cylinder"
     assert len(list((out / "active").glob("left_*.png"))) == len(truth["patterns"]) == 18
     assert (out / "passive" / "right.png").is_file() and (out / "depth_left.npy").is_file()
+    # what a study's stereo run of the set rebuilds from truth.json alone
+    mask = tank_object_mask(tank_spec_from_truth(truth))
+    assert np.array_equal(mask, np.isfinite(np.load(out / "depth_left.npy")))
     assert main(["synth", str(tmp_path / "bad"), "--preset", "tank_plane",
                  "--clay", "mud"]) == 1
     assert capsys.readouterr().err.strip().endswith("Error: --clay 'mud': give mg/l or 'air'")
@@ -187,6 +189,25 @@ SMALL = TankSpec(object="mask", clay_mg_l=5.0, ambient_lux=30.0, noise=0.5,
 @pytest.fixture(scope="module")
 def small_capture():
     return render_tank(SMALL)
+
+
+def test_truth_json_gives_back_the_spec_and_the_spec_the_truth(small_capture):
+    truth = json.loads(json.dumps(tank_truth(small_capture)))
+    spec = tank_spec_from_truth(truth)
+    assert spec == SMALL
+    surface = tank_surface(spec)
+    assert surface.shape == small_capture.surface.shape
+    assert np.array_equal(surface.R, small_capture.surface.R)
+    assert np.array_equal(surface.t, small_capture.surface.t)
+    assert np.array_equal(surface.texture, small_capture.surface.texture)
+    assert np.array_equal(tank_object_mask(spec), small_capture.object_mask)
+    del truth["spec"]["rig"]
+    with pytest.raises(ValueError, match="truth.json: spec has no 'rig'"):
+        tank_spec_from_truth(truth)
+    truth["spec"]["rig"] = {**json.loads(json.dumps(tank_truth(small_capture)))["spec"]["rig"],
+                            "lens": "35mm"}
+    with pytest.raises(ValueError, match="truth.json: spec.rig has an unknown 'lens'"):
+        tank_spec_from_truth(truth)
 
 
 def test_without_the_sequences_only_the_white_pattern_is_made(monkeypatch):
