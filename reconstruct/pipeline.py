@@ -1,5 +1,5 @@
 """The final reconstruction, stage by stage: prepare → sparse → markers → dense → mesh → scale
-→ gcp → texture.
+→ gcp → texture → pictures.
 
 Each stage is a function of the previous stage's files in the output folder; each is skipped
 when its record carries the same key (see stages.py), so a run that was stopped, or repeated
@@ -28,6 +28,7 @@ from .decimate import DECIMATED, decimate_mesh, parse_target
 from .markers import MARKERS_VERSION, run_markers
 from .mesh import run_mesh
 from .metric import bar_scale, write_gcp, write_metric
+from .pictures import PICTURES, PICTURES_VERSION, write_pictures
 from .prepare import prepare_collection
 from .progress import StageBars, native_log
 from .scale import parse_scale
@@ -204,6 +205,19 @@ class _Runner:
                            out, self.records["markers"]["control"], **made))
         if options.texture and k_mesh is not None:
             self._texture(k_mesh, options.texture_from)
+        if k_mesh is not None:
+            self._pictures(k_mesh, options.texture)
+
+    def _pictures(self, k_mesh: str, textured: bool) -> None:
+        """pictures/: redone when the model drawn (mesh, decimation, texture, blocks) or the
+        drawing changed. Blocks are drawn when this run made their models: blocks/ may hold
+        an earlier run's (--blocks largest leaves them)."""
+        keys = {name: (self.records.get(name) or {}).get("key")
+                for name in ("decimate", "blocks") + (("texture",) if textured else ())}
+        blocks = "blocks" in self.records
+        self.stage("pictures", stage_key("pictures", mesh=k_mesh, textured=textured,
+                                         version=PICTURES_VERSION, **keys), [PICTURES], None,
+                   lambda advance: write_pictures(self.out, textured, blocks))
 
     def _texture(self, k_mesh: str, level: str) -> None:
         """textured/ (and its metric/, gcp/ copies; each block's in its folder): redone when

@@ -158,7 +158,8 @@ def test_decimation_is_a_stage_of_its_own_and_goes_when_not_asked(built, out_dir
     result = reconstruct(study, Options(config=CONFIG, dense="cpu", mesh=True, out=copy,
                                         reduce=0.25, **MESH))
     after = {p.name: p.stat().st_mtime_ns for p in (copy / "stages").glob("*.json")}
-    assert {n for n in after if after[n] != before.get(n)} == {"decimate.json"}
+    # the pictures draw the decimated mesh
+    assert {n for n in after if after[n] != before.get(n)} == {"decimate.json", "pictures.json"}
     text = cleaning_text(result["stages"])
     assert "cleaning removed" in text and "decimated mesh: " in text and "RMS" in text
     assert (copy / "mesh_decimated.ply").exists()

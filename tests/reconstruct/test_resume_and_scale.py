@@ -40,7 +40,7 @@ def test_a_changed_mesh_option_redoes_only_the_mesh(built, out_dir, tmp_path):
                                **{**MESH, "trim": 4.0}))
     after = _mtimes(copy)
     changed = {name for name in after if after[name] != before.get(name)}
-    assert changed == {"mesh.json"}
+    assert changed == {"mesh.json", "pictures.json"}   # the pictures draw the new mesh
 
 
 def _visible_point(image, camera, pixel, quads):
@@ -94,7 +94,8 @@ def test_scale_bar_makes_camera_distances_metric(built, out_dir, set_dir):
     bar, _ = _bar(set_dir)
     result = reconstruct(study, Options(config=CONFIG, dense="cpu", mesh=True, scale=bar,
                                         **MESH))
-    assert set(result["stages"]) == {"prepare", "sparse", "dense", "clean", "mesh", "scale"}
+    assert set(result["stages"]) == {"prepare", "sparse", "dense", "clean", "mesh", "scale",
+                                     "pictures"}
     metric = out_dir / "metric"
     scaled = load_model(metric / "sparse")
     truth = cam_from_world_poses(load_model(set_dir / "ground_truth"))

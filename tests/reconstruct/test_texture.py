@@ -124,6 +124,12 @@ def test_open3d_reads_the_obj_with_its_texture(textured):
     assert np.asarray(mesh.triangle_uvs).shape == (3 * len(mesh.triangles), 2)
 
 
+def test_the_pictures_show_the_textured_model(textured):
+    """A run with --texture draws textured/model.obj, not the mesh's vertex colours."""
+    record = json.loads((textured / "stages" / "pictures.json").read_text())
+    assert record["model"] == "textured/model.obj" and len(record["files"]) == 3
+
+
 def test_glb_ply_and_las_hold_the_same_model(textured):
     folder = textured / "textured"
     obj = trimesh.load(folder / "model.obj", process=False)
