@@ -1,4 +1,5 @@
-"""What the report says about the final model: counts, coverage and a rendered view.
+"""What the report says about the final model: counts, coverage, a rendered view of the
+cloud and the pictures of the mesh that `doe reconstruct` drew (reconstruct.pictures).
 
 `summarize_reconstruction(out_dir)` reads only the output folder, so the report can call it
 on any finished (or partly finished) reconstruction.
@@ -11,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .pictures import recorded_pictures
 from .ply import read_vertices
 from .surface_accuracy import true_surface_accuracy
 
@@ -62,7 +64,8 @@ def summarize_reconstruction(out_dir, view: bool = True) -> dict:
     is cleaning_removed_pct; decimation_*_pct: the decimated mesh's deviation from mesh.ply,
     in % of its extent; surface_*: distances to a synthetic set's true surface after the
     cameras' similarity (what `doe compare --align cameras` and benchmarks/reconstruct.py
-    measure).
+    measure); pictures: the PNGs of the mesh the pictures stage drew, {"views": [(name,
+    path)], "blocks": [(block, path)]}, each inside out_dir/pictures.
     """
     out_dir = Path(out_dir)
     sparse, dense = _record(out_dir, "sparse"), _record(out_dir, "dense")
@@ -95,6 +98,7 @@ def summarize_reconstruction(out_dir, view: bool = True) -> dict:
         **marker_rows(_record(out_dir, "markers")),
         **_true_surface(out_dir),
         "view_png": str(view) if view else None,
+        "pictures": recorded_pictures(out_dir, _record(out_dir, "pictures")),
         "blocks": block_rows(sparse, _record(out_dir, "blocks")),
         "unplaced_images": sparse.get("unplaced_images", []),
     }

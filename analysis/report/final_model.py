@@ -12,6 +12,7 @@ from reconstruct import summarize_reconstruction
 
 from .document import Figure, Paragraph, Section
 from .final_against import against_table
+from .final_pictures import picture_figures
 from .formatting import table
 
 LABELS = {
@@ -85,4 +86,5 @@ def final_model_section(output: Path | None) -> Section | None:
         section.add(Figure(Path(summary["view_png"]).read_bytes(),
                            "The final point cloud seen along its thinnest direction, in the "
                            "colours of the original images.", "rendered view of the final model"))
+    section.add(*picture_figures(summary.get("pictures")))
     return section
