@@ -3,9 +3,10 @@
 A planar board of (cols+1) × (rows+1) squares (cols × rows inner corners, OpenCV's count) with
 a white margin, on a grey background, seen by one camera or by a two-camera rig. Every output
 pixel is rendered exactly: its supersampled sample points are undistorted to rays with
-cv2.undistortPoints, each ray meets the board plane through the inverse of the plane's
-homography, and the board's colour there is averaged over the samples (anti-aliased edges,
-so the corners sit where the geometry puts them, to well under a tenth of a pixel). Mild
+cv2.undistortPoints, each ray (from the centre of projection, or as it leaves a housing's port:
+scenes.housing) meets the board's plane, and the board's colour there is averaged over the
+samples (anti-aliased edges, so the corners sit where the geometry puts them, to well under a
+tenth of a pixel). Mild
 Gaussian noise is added. The truth (camera matrix, distortion, rig R, T, the board's poses) is
 written beside the images as truth.json, in OpenCV's conventions (pixel centres at integer
 coordinates; X_right = R · X_left + T, in metres).
@@ -47,6 +48,21 @@ class CameraTruth:
     def distortion(self) -> np.ndarray:
         return np.array([self.k1, 0, 0, 0, 0], float)
 
+    def sample_rays(self, samples: int) -> tuple[np.ndarray, np.ndarray]:
+        """The rays of samples × samples points per pixel: origins (the centre of projection)
+        and directions (x/z, y/z, 1), (h·s, w·s, 3) float32, in the camera's frame."""
+        return np.zeros(3, np.float32), _sample_rays(self, samples)
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (N, 2) of camera-frame points (N, 3)."""
+        pixels, _ = cv2.projectPoints(np.asarray(points, float).reshape(-1, 3), np.zeros(3),
+                                      np.zeros(3), self.matrix, self.distortion)
+        return pixels.reshape(-1, 2)
+
+    def truth(self) -> dict:
+        return {"image_size": list(self.size), "camera_matrix": self.matrix.tolist(),
+                "distortion": self.distortion.tolist()}
+
 
 @dataclass(frozen=True)
 class Board:
@@ -82,6 +98,9 @@ class Board:
         shade = np.where(on_margin, WHITE, BACKGROUND)
         return np.where(on_squares & dark, BLACK, shade)
 
+    def truth(self) -> dict:
+        return {"inner_corners": list(self.inner_corners), "square_m": self.square_m}
+
 
 @dataclass(frozen=True)
 class Rig:
@@ -112,22 +131,33 @@ class ViewSet:
 def render_view(camera: CameraTruth, board: Board, rvec, tvec, *, samples: int = 3,
                 noise: float = 0.01, rng: np.random.Generator | None = None) -> np.ndarray:
     """The board at pose (rvec, tvec: board → camera) as a BGR uint8 image, each pixel the
-    mean of samples × samples points."""
+    mean of samples × samples points. `camera` is anything with CameraTruth's size,
+    sample_rays and project (scenes.housing.HousedCamera: a lens behind a port); `board`
+    anything with Board's shade, outline and centre (scenes.charuco.CharucoTarget)."""
     width, height = camera.size
-    rays = _sample_rays(camera, samples)
-    rotation, _ = cv2.Rodrigues(np.asarray(rvec, float))
-    plane = np.column_stack([rotation[:, 0], rotation[:, 1], np.ravel(tvec)])
-    # the plane's homography maps board (x, y, 1) to rays; its inverse takes rays back
-    to_board = np.linalg.inv(plane).astype(np.float32)
-    board_h = rays @ to_board.T
-    in_front = board_h[..., 2] > 0
-    xy = board_h[..., :2] / np.where(in_front, board_h[..., 2], 1.0)[..., None]
-    shade = np.where(in_front, board.shade(xy), BACKGROUND)
+    origins, directions = camera.sample_rays(samples)
+    xy, hit = _on_board(origins, directions, rvec, tvec)
+    shade = np.where(hit, board.shade(xy), BACKGROUND)
     grey = shade.reshape(height, samples, width, samples).mean(axis=(1, 3))
     rng = rng or np.random.default_rng(0)
     colour = grey[..., None] * np.array(CHANNEL_GAIN)
     colour = colour + rng.normal(0.0, noise, colour.shape)
     return np.clip(np.rint(colour * 255), 0, 255).astype(np.uint8)
+
+
+def _on_board(origins, directions, rvec, tvec) -> tuple[np.ndarray, np.ndarray]:
+    """Where rays (origins + s · directions, camera frame, (…, 3)) meet the board's plane, in
+    board coordinates (…, 2), and whether they meet it in front of their origin."""
+    rotation = cv2.Rodrigues(np.asarray(rvec, float))[0].astype(np.float32)
+    # in the board's axes (v @ rotation is rotationᵀ · v) a ray o + s d meets the board where
+    # its z is the board centre's, and its x, y there, less the centre's, are board coordinates
+    start, step = origins @ rotation, directions @ rotation
+    centre = np.ravel(tvec).astype(np.float32) @ rotation
+    facing = np.abs(step[..., 2]) > 1e-12
+    reach = (centre[2] - start[..., 2]) / np.where(facing, step[..., 2], 1.0)
+    hit = facing & (reach > 0)        # NaN rays (totally reflected) compare False: no hit
+    xy = start[..., :2] - centre[:2] + step[..., :2] * np.where(hit, reach, 0.0)[..., None]
+    return xy, hit
 
 
 def _sample_rays(camera: CameraTruth, samples: int, step: int = 4) -> np.ndarray:
@@ -158,8 +188,10 @@ def board_poses(views: int, board: Board, cameras: list[tuple[CameraTruth, np.nd
                 np.ndarray]], *, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
     """`views` poses (rvec, tvec in the first camera's frame) with tilts of up to about 50°
     about both axes, in-plane turns, distances from near to 1.5 times as far, offsets across
-    the image; each is moved back until its margin lies inside every camera's image."""
+    the image; each is moved back until its margin lies inside every camera's image. Tilts
+    and offsets are about the cameras' mean optical axis (a converging rig's bisector)."""
     rng = np.random.default_rng(seed)
+    view = _mean_view(cameras)
     # steep tilts pin the principal point down: with tilts of up to 35° it came out up to
     # 1.3 px off over four seeds, with these 0.9 px
     tilts = [(0, 0), (42, 0), (-42, 0), (0, 42), (0, -42), (30, 30), (-30, 30), (30, -30),
@@ -168,18 +200,30 @@ def board_poses(views: int, board: Board, cameras: list[tuple[CameraTruth, np.nd
     for index in range(views):
         tilt_x, tilt_y = tilts[index % len(tilts)]
         angles = np.radians([tilt_x, tilt_y, rng.uniform(-20, 20)]) + rng.normal(0, 0.03, 3)
-        rotation = _rotation_xyz(angles)
+        rotation = view @ _rotation_xyz(angles)
         distance = 1.0 + (index % 3) / 4                      # relative to the nearest fit
         offset = rng.uniform(-0.25, 0.25, 2)
-        poses.append(_fitted_pose(board, rotation, distance, offset, cameras))
+        poses.append(_fitted_pose(board, rotation, distance, offset, cameras, view))
     return poses
+
+
+def _mean_view(cameras) -> np.ndarray:
+    """A rotation (columns: axes in the first camera's frame) whose z is the cameras' mean
+    optical axis and whose x is as near the first camera's x as that allows."""
+    axis = np.mean([rotation[2] for _, rotation, _ in cameras], axis=0)
+    z = axis / np.linalg.norm(axis)
+    x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
 
 
 def write_checkerboard_set(out_dir, *, camera: CameraTruth = CameraTruth(),
                            board: Board = Board(), views: int = 12, rig: Rig | None = None,
-                           noise: float = 0.01, seed: int = 0) -> ViewSet:
+                           noise: float = 0.01, seed: int = 0, samples: int = 3) -> ViewSet:
     """Render `views` board poses into out_dir (view_00.png…; with a rig, left/ and right/
-    with the same names) with truth.json; the folder appears complete or not at all."""
+    with the same names) with truth.json; the folder appears complete or not at all.
+    `camera`, `board` are as render_view takes them; `rig` anything with Rig's extrinsics()
+    and baseline_m (both cameras are `camera`)."""
     out_dir = Path(out_dir)
     cameras = [(camera, np.eye(3), np.zeros(3))]
     if rig is not None:
@@ -191,7 +235,8 @@ def write_checkerboard_set(out_dir, *, camera: CameraTruth = CameraTruth(),
         for (rvec, tvec), name in zip(poses, names):
             for folder, (_, rotation, translation) in zip(_camera_folders(partial, rig), cameras):
                 cam_rvec, cam_tvec = _in_camera(rvec, tvec, rotation, translation)
-                image = render_view(camera, board, cam_rvec, cam_tvec, noise=noise, rng=rng)
+                image = render_view(camera, board, cam_rvec, cam_tvec, samples=samples,
+                                    noise=noise, rng=rng)
                 folder.mkdir(exist_ok=True)
                 cv2.imwrite(str(folder / name), image)
         truth = _truth(camera, board, rig, poses, names)
@@ -218,23 +263,30 @@ def _rotation_xyz(angles) -> np.ndarray:
     return rx @ ry @ rz
 
 
-def _fitted_pose(board: Board, rotation: np.ndarray, distance: float, offset, cameras):
-    """The board's centre on the rig's middle axis, pushed back from the nearest depth at
-    which its outline fits every image (with a 12-pixel border) by the factor `distance`,
-    then shifted across the view by `offset` (a share of the visible width) where it fits."""
+def _fitted_pose(board: Board, rotation: np.ndarray, distance: float, offset, cameras,
+                 view: np.ndarray):
+    """The board's centre on the rig's middle axis (from the cameras' mean centre along the
+    `view`'s z), pushed back from the nearest depth at which its outline fits every image
+    (with a 12-pixel border) by the factor `distance`, then shifted across the view by
+    `offset` (a share of the visible width) where it fits. Where it fits at no shift that
+    far (converging cameras look past each other beyond their crossing), it comes nearer."""
     middle = np.mean([-r.T @ t for _, r, t in cameras], axis=0)   # the cameras' mean centre
     centre_in_board = board.centre()
+    rvec, _ = cv2.Rodrigues(rotation)
 
     def pose(depth, shift):
-        t = middle + np.array([shift[0], shift[1], 1.0]) * depth - rotation @ centre_in_board
-        rvec, _ = cv2.Rodrigues(rotation)
-        return rvec.ravel(), t
+        along = view @ np.array([shift[0], shift[1], 1.0]) * depth
+        return rvec.ravel(), middle + along - rotation @ centre_in_board
 
-    depth = board.square_m * 2
-    while not _fits(board, *pose(depth, (0, 0)), cameras):
-        depth *= 1.05
-    depth *= distance
-    for scale in (1.0, 0.5, 0.0):
+    nearest = board.square_m * 2
+    while not _fits(board, *pose(nearest, (0, 0)), cameras):
+        nearest *= 1.05
+        if nearest > 1000 * board.square_m:
+            raise ValueError("the board fits no camera's image at any distance")
+    depth = nearest * distance
+    while depth > nearest and not _fits(board, *pose(depth, (0, 0)), cameras):
+        depth = max(depth / 1.05, nearest)
+    for scale in (1.0, 0.5):
         shifted = pose(depth, np.asarray(offset) * scale)
         if _fits(board, *shifted, cameras):
             return shifted
@@ -244,9 +296,11 @@ def _fitted_pose(board: Board, rotation: np.ndarray, distance: float, offset, ca
 def _fits(board: Board, rvec, tvec, cameras, border: float = 12.0) -> bool:
     for camera, rotation, translation in cameras:
         cam_rvec, cam_tvec = _in_camera(rvec, tvec, rotation, translation)
-        outline, _ = cv2.projectPoints(board.outline(), cam_rvec, cam_tvec, camera.matrix,
-                                       camera.distortion)
-        outline = outline.reshape(-1, 2)
+        board_rotation, _ = cv2.Rodrigues(cam_rvec)
+        corners = board.outline() @ board_rotation.T + cam_tvec
+        if np.any(corners[:, 2] <= 0):
+            return False
+        outline = camera.project(corners)
         width, height = camera.size
         if (outline.min() < border or outline[:, 0].max() > width - border
                 or outline[:, 1].max() > height - border):
@@ -255,9 +309,7 @@ def _fits(board: Board, rvec, tvec, cameras, border: float = 12.0) -> bool:
 
 
 def _truth(camera: CameraTruth, board: Board, rig: Rig | None, poses, names) -> dict:
-    truth = {"image_size": list(camera.size), "camera_matrix": camera.matrix.tolist(),
-             "distortion": camera.distortion.tolist(),
-             "board": {"inner_corners": list(board.inner_corners), "square_m": board.square_m},
+    truth = {**camera.truth(), "board": board.truth(),
              "views": {name: {"rvec": np.ravel(r).tolist(), "tvec": np.ravel(t).tolist()}
                        for name, (r, t) in zip(names, poses)}}
     if rig is not None:
