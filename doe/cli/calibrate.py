@@ -1,4 +1,5 @@
-"""`doe calibrate`: a camera's (or a stereo rig's) calibration from checkerboard images."""
+"""`doe calibrate`: a camera's (or a stereo rig's) calibration from images of a checkerboard or
+a ChArUco board."""
 
 from __future__ import annotations
 
@@ -9,8 +10,13 @@ import click
 
 @click.command()
 @click.argument("images", type=click.Path(file_okay=False))
-@click.option("--board", required=True, help="Inner corners COLSxROWS, e.g. 9x6 (squares: 10x7).")
+@click.option("--board", required=True,
+              help="A checkerboard's inner corners COLSxROWS, e.g. 9x6 (squares: 10x7); or a "
+                   "ChArUco board's squares as charuco:COLSxROWS, e.g. charuco:5x7.")
 @click.option("--square", required=True, help="Side of one square with its unit: 8mm, 2.5cm, 0.025m.")
+@click.option("--marker", help="ChArUco board: side of one marker with its unit, e.g. 22mm.")
+@click.option("--dictionary", help="ChArUco board: its markers' cv2.aruco dictionary "
+                                   "[default: DICT_4X4_50].")
 @click.option("--stereo", nargs=2, metavar="LEFT RIGHT",
               help="A rig: sub-folders of IMAGES (or paths) whose images of the same name "
                    "were taken together.")
@@ -18,18 +24,24 @@ import click
               help="Find the corners in one colour channel (default: the luminance).")
 @click.option("--out", type=click.Path(dir_okay=False),
               help="The calibration file to write (default: IMAGES/calibration.yaml).")
-def calibrate(images, board, square, stereo, channel, out):
-    """Calibrate a camera (or, with --stereo, a rig) from checkerboard images in IMAGES.
+def calibrate(images, board, square, marker, dictionary, stereo, channel, out):
+    """Calibrate a camera (or, with --stereo, a rig) from images of a board in IMAGES.
 
+    The board is a checkerboard (--board 9x6 --square 8mm) or a ChArUco board
+    (--board charuco:5x7 --square 30mm --marker 22mm [--dictionary DICT_4X4_50]), whose views
+    may show part of it: a rig's pairs are matched corner by corner (cv2.aruco's ids).
     Prints the RMS reprojection error overall and per image, flags outlier views (error over
     3 × the median view's and over 0.25 px) and writes a calibration file a study's set can
-    use as its camera prior: `camera: {calibration: FILE}`. An image without the board is
-    named and left out; fewer than 3 views with the board is an error.
+    use as its camera prior: `camera: {calibration: FILE}`. An image without the board (a
+    ChArUco board: fewer than 6 of its corners) is named and left out; fewer than 3 views with
+    the board is an error. `doe synth OUT --preset tank_calibration` makes views of the tank
+    rig to try it on.
     """
     from doe.core import calibration as cal
+    from doe.core.calibration_boards import board_from_options
     from doe.core.calibration_file import calibration_record, write_calibration
 
-    spec = cal.BoardSpec(cal.parse_board(board), cal.parse_length(square))
+    spec = board_from_options(board, square, marker, dictionary)
     channel = channel.upper() if channel else None
     folder = Path(images)
     out = Path(out) if out else folder / "calibration.yaml"
@@ -37,6 +49,10 @@ def calibrate(images, board, square, stereo, channel, out):
         left, right = (_detect(folder / name, spec, channel) for name in stereo)
         _warn_unpaired(left, right)
         result = cal.calibrate_rig(left, right, spec)
+        for name in result.unshared:
+            click.echo(f"Warning: {name}: the two cameras share fewer than "
+                       f"{cal.MIN_SHARED_CORNERS} corners of the board; left out of the rig",
+                       err=True)
         _print_camera("left", result.left)
         _print_camera("right", result.right)
         _print_stereo(result)
@@ -50,11 +66,9 @@ def calibrate(images, board, square, stereo, channel, out):
 def _detect(folder: Path, spec, channel):
     from doe.core.calibration import detect_folder
 
-    detection = detect_folder(folder, spec.inner_corners, channel)
-    cols, rows = spec.inner_corners
+    detection = detect_folder(folder, spec, channel)
     for name in detection.missing:
-        click.echo(f"Warning: no {cols}x{rows} checkerboard found in {folder / name}; "
-                   f"left out", err=True)
+        click.echo(f"Warning: no {spec.label} found in {folder / name}; left out", err=True)
     return detection
 
 

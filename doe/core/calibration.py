@@ -1,9 +1,10 @@
-"""Camera calibration from checkerboard views with OpenCV: one camera, or a two-camera rig.
+"""Camera calibration from views of a board with OpenCV: one camera, or a two-camera rig.
 
-The corners are found by cv2.findChessboardCorners and refined by cv2.cornerSubPix; the
-intrinsics come from cv2.calibrateCameraExtended, a rig's extrinsics from
-cv2.stereoCalibrateExtended, whose per-view RMS errors are what the command prints. Only the
-bookkeeping is ours: which images gave a board, parsing `9x6` and `8mm`, the outlier rule.
+The board is a checkerboard or a ChArUco board (doe.core.calibration_boards finds its corners);
+the intrinsics come from cv2.calibrateCameraExtended, a rig's extrinsics from
+cv2.stereoCalibrateExtended on the corners both cameras saw in a pair of views (matched by
+their ids), whose per-view RMS errors are what the command prints. Only the bookkeeping is
+ours: which images gave a board, which corners a pair shares, the outlier rule.
 The distortion is OpenCV's (k1, k2, p1, p2, k3) with k3 held at 0 — it is what COLMAP's
 OPENCV model holds, and over a dozen views of a small board k3 trades off against the focal
 length instead of being measured.
@@ -11,38 +12,24 @@ length instead of being measured.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-from .errors import DoeError
+from .calibration_boards import (MIN_CHARUCO_CORNERS, BoardCorners, CalibrationError,
+                                 CharucoBoard, Checkerboard)
 from .sets import list_images
 
+Board = Checkerboard | CharucoBoard
 MIN_VIEWS = 3
+MIN_SHARED_CORNERS = MIN_CHARUCO_CORNERS   # corners both cameras saw, for a pair to count
 OUTLIER_FACTOR = 3.0      # a view is an outlier above this many times the median view error…
 OUTLIER_FLOOR_PX = 0.25   # …and above this: at noise level a 3× ratio says nothing
 CHANNELS = {"B": 0, "G": 1, "R": 2}   # OpenCV images are BGR
 FLAGS = cv2.CALIB_FIX_K3
 CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 100, 1e-9)
-LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
-
-
-class CalibrationError(DoeError):
-    """Bad calibration input: the message names the folder, file or option."""
-
-
-@dataclass(frozen=True)
-class BoardSpec:
-    inner_corners: tuple[int, int]   # (columns, rows) of inner corners, OpenCV's pattern size
-    square_m: float
-
-    def object_points(self) -> np.ndarray:
-        cols, rows = self.inner_corners
-        grid = np.mgrid[0:cols, 0:rows].T.reshape(-1, 2) * self.square_m
-        return np.hstack([grid, np.zeros((len(grid), 1))]).astype(np.float32)
 
 
 @dataclass
@@ -51,7 +38,7 @@ class Detection:
 
     folder: Path
     image_size: tuple[int, int]
-    corners: dict[str, np.ndarray]
+    corners: dict[str, BoardCorners]
     missing: list[str] = field(default_factory=list)
 
 
@@ -76,6 +63,9 @@ class StereoResult:
     translation: np.ndarray
     rms_px: float
     view_errors: dict[str, tuple[float, float]]
+    # pairs in which both cameras found the board but share fewer than MIN_SHARED_CORNERS
+    # corners (a ChArUco board seen in part): left out of the rig's calibration
+    unshared: list[str] = field(default_factory=list)
 
     @property
     def baseline_m(self) -> float:
@@ -84,23 +74,6 @@ class StereoResult:
     @property
     def outliers(self) -> list[str]:
         return outlier_views({name: max(pair) for name, pair in self.view_errors.items()})
-
-
-def parse_board(text: str) -> tuple[int, int]:
-    """'9x6' → (9, 6): inner corners per row and per column."""
-    match = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", str(text))
-    if not match or min(int(match[1]), int(match[2])) < 2:
-        raise CalibrationError(f"--board {text!r}: give the inner corners as COLSxROWS, e.g. 9x6")
-    return int(match[1]), int(match[2])
-
-
-def parse_length(text: str) -> float:
-    """'8mm', '0.8cm', '0.008m' → metres."""
-    match = re.fullmatch(r"\s*(\d+(?:\.\d*)?|\.\d+)\s*(mm|cm|m)\s*", str(text))
-    if not match or float(match[1]) <= 0:
-        raise CalibrationError(f"--square {text!r}: give a length with its unit, e.g. 8mm, "
-                               f"2.5cm or 0.025m")
-    return float(match[1]) * LENGTH_UNITS[match[2]]
 
 
 def outlier_views(errors: dict[str, float]) -> list[str]:
@@ -121,21 +94,7 @@ def read_view(path: Path, channel: str | None) -> np.ndarray:
     return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
 
 
-def find_corners(grey: np.ndarray, pattern: tuple[int, int]) -> np.ndarray | None:
-    """The board's inner corners to sub-pixel accuracy (N×1×2 float32), or None."""
-    flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
-    found, corners = cv2.findChessboardCorners(grey, pattern, flags=flags)
-    if not found:
-        return None
-    # cornerSubPix's window must stay inside the squares next to a corner: take a third of the
-    # smallest corner spacing (the board's squares as seen), between 2 and 11 pixels
-    spacing = np.linalg.norm(np.diff(corners.reshape(pattern[1], pattern[0], 2), axis=1), axis=-1)
-    half = int(np.clip(spacing.min() / 3, 2, 11))
-    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-4)
-    return cv2.cornerSubPix(grey, corners, (half, half), (-1, -1), criteria)
-
-
-def detect_folder(folder: Path, pattern: tuple[int, int], channel: str | None = None,
+def detect_folder(folder: Path, board: Board, channel: str | None = None,
                   names: list[str] | None = None) -> Detection:
     """Corners of every image of a folder (or of `names` in it); all must have one size."""
     folder = Path(folder)
@@ -152,7 +111,7 @@ def detect_folder(folder: Path, pattern: tuple[int, int], channel: str | None = 
             raise CalibrationError(f"{folder / name} is {here[0]}x{here[1]}, the other images "
                                    f"of {folder} {size[0]}x{size[1]}: one camera has one size")
         size = here
-        found = find_corners(grey, pattern)
+        found = board.find(grey)
         if found is None:
             missing.append(name)
         else:
@@ -160,11 +119,11 @@ def detect_folder(folder: Path, pattern: tuple[int, int], channel: str | None = 
     return Detection(folder=folder, image_size=size, corners=corners, missing=missing)
 
 
-def calibrate_camera(detection: Detection, board: BoardSpec) -> CameraResult:
+def calibrate_camera(detection: Detection, board: Board) -> CameraResult:
     names = sorted(detection.corners)
     _enough_views(names, str(detection.folder), board)
-    objects = [board.object_points()] * len(names)
-    images = [detection.corners[name] for name in names]
+    objects = [detection.corners[name].object_points for name in names]
+    images = [detection.corners[name].image_points for name in names]
     rms, matrix, distortion, _, _, _, _, errors = cv2.calibrateCameraExtended(
         objects, images, detection.image_size, None, None, flags=FLAGS, criteria=CRITERIA)
     return CameraResult(image_size=detection.image_size, matrix=matrix,
@@ -172,19 +131,20 @@ def calibrate_camera(detection: Detection, board: BoardSpec) -> CameraResult:
                         view_errors=dict(zip(names, map(float, np.ravel(errors)))))
 
 
-def calibrate_rig(left: Detection, right: Detection, board: BoardSpec) -> StereoResult:
-    """Each camera on all its own views, then the rig on the views both saw, refining the
-    intrinsics from those starting values (cv2.CALIB_USE_INTRINSIC_GUESS)."""
+def calibrate_rig(left: Detection, right: Detection, board: Board) -> StereoResult:
+    """Each camera on all its own views, then the rig on the corners both saw in a pair of
+    views, refining the intrinsics from those starting values (cv2.CALIB_USE_INTRINSIC_GUESS)."""
     if left.image_size != right.image_size:
         raise CalibrationError(f"the images of {left.folder} are {_size(left.image_size)}, "
                                f"those of {right.folder} {_size(right.image_size)}")
     left_camera = calibrate_camera(left, board)
     right_camera = calibrate_camera(right, board)
-    names = sorted(set(left.corners) & set(right.corners))
+    pairs, unshared = shared_corners(left, right)
+    names = sorted(pairs)
     _enough_views(names, f"both {left.folder} and {right.folder}", board)
     result = cv2.stereoCalibrateExtended(
-        [board.object_points()] * len(names), [left.corners[n] for n in names],
-        [right.corners[n] for n in names], left_camera.matrix, left_camera.distortion,
+        [pairs[n][0].object_points for n in names], [pairs[n][0].image_points for n in names],
+        [pairs[n][1].image_points for n in names], left_camera.matrix, left_camera.distortion,
         right_camera.matrix, right_camera.distortion, left.image_size, None, None,
         flags=FLAGS | cv2.CALIB_USE_INTRINSIC_GUESS, criteria=CRITERIA)
     rms, matrix_l, dist_l, matrix_r, dist_r, rotation, translation, *_, errors = result
@@ -194,14 +154,28 @@ def calibrate_rig(left: Detection, right: Detection, board: BoardSpec) -> Stereo
                                  right_camera.rms_px, right_camera.view_errors)
     return StereoResult(left=refined_left, right=refined_right, rotation=rotation,
                         translation=translation.ravel(), rms_px=float(rms),
-                        view_errors={n: (float(a), float(b)) for n, (a, b) in zip(names, errors)})
+                        view_errors={n: (float(a), float(b)) for n, (a, b) in zip(names, errors)},
+                        unshared=unshared)
 
 
-def _enough_views(names: list[str], where: str, board: BoardSpec) -> None:
+def shared_corners(left: Detection, right: Detection):
+    """By name of the views both cameras found the board in, the two views cut to the corners
+    they share (a partly seen ChArUco board shows different corners to each camera); and the
+    names of the pairs that share fewer than MIN_SHARED_CORNERS."""
+    pairs, unshared = {}, []
+    for name in sorted(set(left.corners) & set(right.corners)):
+        pair = left.corners[name].shared_with(right.corners[name])
+        if len(pair[0].ids) >= MIN_SHARED_CORNERS:
+            pairs[name] = pair
+        else:
+            unshared.append(name)
+    return pairs, unshared
+
+
+def _enough_views(names: list[str], where: str, board: Board) -> None:
     if len(names) < MIN_VIEWS:
-        cols, rows = board.inner_corners
-        raise CalibrationError(f"a {cols}x{rows} checkerboard was found in {len(names)} "
-                               f"image(s) of {where}; calibration needs at least {MIN_VIEWS}")
+        raise CalibrationError(f"a {board.label} was found in {len(names)} image(s) of "
+                               f"{where}; calibration needs at least {MIN_VIEWS}")
 
 
 def _size(size: tuple[int, int]) -> str:

@@ -5,6 +5,8 @@ distortion (k1, k2, p1, p2, k3), X_right = R · X_left + T in metres:
 
     format: sfm-doe-calibration/1
     board: {inner_corners: [9, 6], square_m: 0.008}
+                                    # a ChArUco board: {type: charuco, squares: [5, 7],
+                                    #   square_m: 0.03, marker_m: 0.022, dictionary: DICT_4X4_50}
     channel: G                      # or null: the luminance
     cameras:
       camera:                       # a rig has `left` and `right`
@@ -46,10 +48,9 @@ class CalibrationFileError(DoeError):
 
 
 def calibration_record(result, board, channel: str | None) -> dict:
-    """The file's content for a CameraResult or a StereoResult (doe.core.calibration)."""
-    record = {"format": FORMAT,
-              "board": {"inner_corners": list(board.inner_corners), "square_m": board.square_m},
-              "channel": channel}
+    """The file's content for a CameraResult or a StereoResult (doe.core.calibration) on a
+    board of doe.core.calibration_boards."""
+    record = {"format": FORMAT, "board": board.record(), "channel": channel}
     if hasattr(result, "baseline_m"):
         record["cameras"] = {"left": _camera_record(result.left),
                              "right": _camera_record(result.right)}

@@ -116,7 +116,8 @@ def test_fewer_than_three_views_is_one_error(single, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("option, value, message", [
-    ("--board", "9by6", "Error: --board '9by6': give the inner corners as COLSxROWS, e.g. 9x6"),
+    ("--board", "9by6", "Error: --board '9by6': give the inner corners as COLSxROWS, e.g. 9x6, "
+                        "or a ChArUco board as charuco:COLSxROWS"),
     ("--square", "8", "Error: --square '8': give a length with its unit, e.g. 8mm, 2.5cm or "
                       "0.025m"),
 ])
