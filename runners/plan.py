@@ -14,6 +14,7 @@ from doe.core.runspec import RunSpec
 from doe.core.sets import (list_images, mask_files, materialize_synthetic, materialize_video,
                            set_images, synthetic_stacks)
 from doe.core.stacks import ViewStack
+from doe.core.stereo_sets import StereoCapture, find_capture
 from runners.steps.dataset import camera_params_from_spec, raw_camera
 from runners.steps.payload import GroundTruth, RunPayload
 from runners.steps.sfm import cam_from_world_poses, exif_camera, load_model, read_camera
@@ -172,7 +173,29 @@ def source_masks(study, spec: RunSpec, sources: list[Path]) -> tuple[str, ...] |
                  mask_files(image_set.masks, [source.name for source in sources]))
 
 
+def stereo_capture(study, spec: RunSpec) -> tuple[Path, StereoCapture]:
+    """(folder, capture) of a stereo run's set: a folder set's own, or the files of its
+    generated tank set (whose truth.json stands in for the calibration file)."""
+    image_set = study.sets[spec.set]
+    if spec.synthetic is None:
+        return image_set.folder, image_set.stereo
+    folder = _synthetic_folder(study, spec)
+    passive, active = find_capture(folder)
+    return folder, StereoCapture(passive, active, calibration=None)
+
+
+def stereo_payload(study, run) -> RunPayload:
+    folder, capture = stereo_capture(study, run.spec)
+    return RunPayload(run_id=run.run_id, cell_id=run.cell_id, replicate=run.replicate,
+                      levels=run.levels, spec=run.spec, sources=(str(folder),), camera=(),
+                      ground_truth=None, run_dir=str(run_dir(study.output, run.run_id)),
+                      cache_dir=str(cache_dir(study.output, run.spec)),
+                      stereo=capture.to_dict())
+
+
 def payload(study, run) -> RunPayload:
+    if run.spec.stereo is not None:
+        return stereo_payload(study, run)
     sources = spec_images(study, run.spec)
     return RunPayload(run_id=run.run_id, cell_id=run.cell_id, replicate=run.replicate,
                       levels=run.levels, spec=run.spec, sources=tuple(str(p) for p in sources),

@@ -30,6 +30,14 @@ class ActiveParams:
     channel: str | None = None    # B, G or R; None: the luminance
     skip_bits: int = 0            # finest bits left out: bands of 2^skip_bits columns
 
+    def __post_init__(self):
+        if isinstance(self.threshold, bool) or not isinstance(self.threshold, (int, float)) \
+                or not 0 < self.threshold < 1:
+            raise ValueError(f"threshold: {self.threshold!r}; a share of full scale in (0, 1)")
+        if isinstance(self.skip_bits, bool) or not isinstance(self.skip_bits, int) \
+                or not 0 <= self.skip_bits <= 6:
+            raise ValueError(f"skip_bits: {self.skip_bits!r}; an integer 0-6")
+
 
 def active_cloud(left_frames, right_frames, rect: Rectification, columns: int,
                  params: ActiveParams = ActiveParams()) -> np.ndarray:

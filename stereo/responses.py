@@ -8,7 +8,7 @@ then stereo.cleaning's statistical outlier removal and local-surface noise filte
 - coverage_pct: the share of the object's cells (COVERAGE_CELL_PX squares of the left image at
   least half object) that hold a kept point: the visible surface, as the left camera sees it;
 - error_mean_mm, error_sd_mm: the signed distances of the kept points to the true surface
-  (positive outside). The cloud and the surface are both in the rig frame, so no alignment is
+  (positive outside); error_abs_mm their mean absolute value (the accuracy in one number). The cloud and the surface are both in the rig frame, so no alignment is
   made: the error includes any error of the calibration, as a metric rig's would;
 - fit_rms_mm: the RMS residual about the best-fit plane or cylinder (stereo.fits) for the
   accuracy samples; NaN for other objects.
@@ -39,6 +39,7 @@ class StereoResponses:
     coverage_pct: float
     error_mean_mm: float
     error_sd_mm: float
+    error_abs_mm: float
     fit_rms_mm: float
     points: int               # in the cloud as the technique gave it
     kept: int
@@ -81,18 +82,26 @@ def coverage_pct(points: np.ndarray, K: np.ndarray, mask: np.ndarray,
     return float(100 * (covered & objects).sum() / objects.sum())
 
 
-def stereo_responses(points: np.ndarray, surface: Surface, mask: np.ndarray, K: np.ndarray,
+def kept_points(points: np.ndarray, K: np.ndarray, mask: np.ndarray,
+                cleaning: CleaningParams = CleaningParams()) -> np.ndarray:
+    """The points on the object's pixels that both cleaning stages keep."""
+    lassoed = points[on_object(points, K, mask)]
+    return lassoed[clean(lassoed, cleaning)] if len(lassoed) else lassoed
+
+
+def stereo_responses(points: np.ndarray, surface: Surface | None, mask: np.ndarray, K: np.ndarray,
                      sample: str | None = None,
                      cleaning: CleaningParams = CleaningParams()) -> StereoResponses:
     """The responses of a cloud (N, 3) against the true surface; `mask` the object's pixels in
     the left image (H, W) bool, K the left camera's matrix; `sample` 'plane' or 'cylinder'
-    for the fit residual."""
+    for the fit residual. Without a surface (a real capture with no reference) the errors
+    are NaN."""
     if sample is not None and sample not in FITS:
         raise ValueError(f"sample: {sample!r} is not one of {', '.join(FITS)} or None")
     points = np.asarray(points, float).reshape(-1, 3)
-    lassoed = points[on_object(points, K, mask)]
-    kept = lassoed[clean(lassoed, cleaning)] if len(lassoed) else lassoed
-    errors = surface.signed_distance(kept) * 1000 if len(kept) else np.zeros(0)
+    kept = kept_points(points, K, mask, cleaning)
+    errors = surface.signed_distance(kept) * 1000 if len(kept) and surface is not None \
+        else np.zeros(0)
     fit = FITS[sample](kept).rms_mm if sample and len(kept) >= 5 else float("nan")
     nan = float("nan")
     return StereoResponses(
@@ -101,4 +110,5 @@ def stereo_responses(points: np.ndarray, surface: Surface, mask: np.ndarray, K: 
         coverage_pct=coverage_pct(kept, K, mask),
         error_mean_mm=float(errors.mean()) if len(errors) else nan,
         error_sd_mm=float(errors.std(ddof=1)) if len(errors) > 1 else nan,
+        error_abs_mm=float(np.abs(errors).mean()) if len(errors) else nan,
         fit_rms_mm=fit, points=len(points), kept=len(kept))

@@ -69,7 +69,7 @@ def table_default_responses(table: pd.DataFrame) -> list[str]:
     ground truth."""
     measured = any(c in table.columns and pd.to_numeric(table[c], errors="coerce").notna().any()
                    for c in ACCURACY_RESPONSES)
-    return list(default_responses(measured))
+    return list(default_responses(measured, stereo="points_per_100px" in table.columns))
 
 
 def _constraint_text(constraint) -> str:

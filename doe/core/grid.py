@@ -138,7 +138,17 @@ def resolve_cell(study, levels: dict[str, str], set_name: str | None = None) -> 
         raw=raw_spec(role_level(study, levels, "RAW"), image_set.reference_image)
         if image_set.is_raw else None,
         frames=frames,
+        stereo=technique_spec(role_level(study, levels, "TECH")) if image_set.is_stereo
+        else None,
     )
+
+
+def technique_spec(level: Level | None) -> MethodSpec:
+    """The stereo technique of a TECH level, its defaults filled in (the study checks declare
+    a TECH factor whenever the sets are stereo sets)."""
+    technique = registry.techniques()[level.value]
+    return MethodSpec(name=technique.name, version=technique.version,
+                      params=technique.resolve(dict(level.params)))
 
 
 def framed_set(image_set, level: Level | None):

@@ -10,6 +10,9 @@
     CH:  [RGB, G, G_raw]               (G_raw: a RAW set's green photosites, half resolution)
     FRAMES: [{every2: {every: 2}}, {sharp: {count: 20, select: sharp}}]  (video sets only; a
          level is a `frames:` selection, which replaces the set's own)
+    TECH: [PASSIVE, ACTIVE, {SGBM9: {technique: PASSIVE, block: 9}}]   (stereo sets only)
+    CLAY: [air, 0, 5, 10, 15, 20]       (synthetic stereo sets: clay in the water in mg/l, or
+         the rig out of the water; a level overrides the set's `clay`)
     any other factor: {lo: {sfm: {...}}, hi: {sfm: {...}}}  or levels carrying `enhance:`
     (method parameters) or `synthetic:` (overrides of a synthetic set, e.g. turbidity).
 """
@@ -29,7 +32,7 @@ from .schema import FramesSpec
 from .validation import first_error
 from .video import VideoError, normalise_selection
 
-ROLES = ("EN", "PYR", "CH", "SET", "FUSION", "RAW", "FRAMES")
+ROLES = ("EN", "PYR", "CH", "SET", "FUSION", "RAW", "FRAMES", "TECH", "CLAY")
 OTHER_LEVEL_KEYS = ("sfm", "enhance", "synthetic", "description")
 
 
@@ -97,7 +100,7 @@ def split_levels(raw) -> list[tuple[tuple, str, Any]]:
 
 def parse_levels(role: str, raw, *, set_names) -> tuple[Level, ...]:
     parse = {"EN": _enhancement_level, "FUSION": _fusion_level, "RAW": _raw_level,
-             "FRAMES": _frames_level,
+             "FRAMES": _frames_level, "TECH": _technique_level, "CLAY": _clay_level,
              "PYR": _pyramid_level, "CH": _channel_level,
              "SET": lambda p, n, s: _set_level(p, n, s, set_names)}.get(role, _other_level)
     levels, seen = [], set()
@@ -151,14 +154,34 @@ def _frames_level(path, name, settings) -> Level:
     return Level(name=name, value="FRAMES", params=selection)
 
 
-def _method_level(path, name, settings, methods) -> Level:
+def _technique_level(path, name, settings) -> Level:
+    return _method_level(path, name, settings, registry.techniques(), key="technique")
+
+
+def _clay_level(path, name, settings) -> Level:
+    """Clay in the water in mg/l (a number ≥ 0), or `air`: the override of a synthetic stereo
+    set's `clay` (the set's generator checks it with the set)."""
+    if settings is not None:
+        raise LevelError(path, f"a CLAY level is mg/l or air, not a mapping ({name!r})")
+    if name.lower() == "air":
+        return Level(name="air", value="air", synthetic={"clay": "air"})
+    try:
+        value = float(name)
+    except ValueError:
+        value = -1.0
+    if not value >= 0:
+        raise LevelError(path, f"a CLAY level is clay in mg/l (≥ 0) or air, got {name!r}")
+    return Level(name=name, value=value, synthetic={"clay": value})
+
+
+def _method_level(path, name, settings, methods, key: str = "method") -> Level:
     """A level naming a method of `methods` (its name, or `method:`) with its parameters."""
     params = dict(settings or {}) if isinstance(settings, dict) or settings is None else None
     if params is None:
         raise LevelError(path, f"parameters of {name!r} must be a mapping, e.g. {{alpha: 8}}")
-    method = str(params.pop("method", name))
+    method = str(params.pop(key, name))
     if method not in methods:
-        raise LevelError(path, f"unknown method {method!r}{did_you_mean(method, methods)}"
+        raise LevelError(path, f"unknown {key} {method!r}{did_you_mean(method, methods)}"
                          f" (known: {', '.join(methods)})")
     check_method_params(methods[method], params, path)
     return Level(name=name, value=method, params=params)

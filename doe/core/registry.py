@@ -17,6 +17,9 @@ A `space_filling` or `response_surface` design also chooses the values of the co
 factors, before their levels exist: ``points(design, k) -> (n, k) array`` in coded units
 (-1 .. +1 over each factor's range), one row per distinct design point.
 
+Stereo techniques (TECH levels of a study over stereo sets, provided by `stereo`) follow the
+same contract as enhancement methods, less `single_band` and `uses_set_reference`.
+
 What core needs of a method (duck-typed; `enhancement.Method` is one):
 ``name``, ``version`` (part of every run id), ``single_band``, ``uses_set_reference``,
 ``resolve(params) -> dict`` (defaults overlaid) and ``validate(params)`` (ValueError naming the
@@ -56,12 +59,17 @@ class SetSource:
     version_for: Callable[[dict], str] | None = None
     # True when sets made from these parameters hold focus stacks (folder/stacks/<view>/)
     holds_stacks: Callable[[dict], bool] | None = None
+    # True when they hold a stereo rig's capture (folder/passive/, folder/active/)
+    holds_stereo: Callable[[dict], bool] | None = None
 
     def version_of(self, params: dict) -> str:
         return self.version_for(params) if self.version_for else self.version
 
     def stacks(self, params: dict) -> bool:
         return bool(self.holds_stacks and self.holds_stacks(params))
+
+    def stereo(self, params: dict) -> bool:
+        return bool(self.holds_stereo and self.holds_stereo(params))
 
 
 @dataclass
@@ -73,6 +81,7 @@ class _Registry:
     design_points: Callable[[Any, int], Any] | None = None
     fusions: Mapping[str, Any] | None = None
     raw_developer: Any = None
+    techniques: Mapping[str, Any] | None = None
     model_parser: Callable[[Any, list[str]], Any] | None = None
     loaded: bool = False
 
@@ -94,6 +103,11 @@ def provide_fusions(fusions: Mapping[str, Any]) -> None:
 def provide_raw_developer(developer: Any) -> None:
     """Called by `enhancement.raw` on import: what develops camera RAW files (RAW levels)."""
     _REGISTRY.raw_developer = developer
+
+
+def provide_techniques(techniques: Mapping[str, Any]) -> None:
+    """Called by `stereo` on import: its table of stereo techniques (TECH levels)."""
+    _REGISTRY.techniques = techniques
 
 
 def provide_set_source(source: SetSource) -> None:
@@ -155,6 +169,11 @@ def fusions() -> Mapping[str, Any]:
 def raw_developer() -> Any:
     """The developer of camera RAW files (name, version, white_balances, resolve, validate)."""
     return _provided(lambda: _REGISTRY.raw_developer, "no RAW developer is registered")
+
+
+def techniques() -> Mapping[str, Any]:
+    """Stereo techniques by TECH level name (PASSIVE, ACTIVE)."""
+    return _provided(lambda: _REGISTRY.techniques, "no stereo techniques are registered")
 
 
 def channels() -> tuple[str, ...]:

@@ -63,6 +63,22 @@ TABLE = (
              "min", False),
     Response("pct_within_threshold", "100 · cameras whose centre error is under the threshold",
              "%", "max", True),
+    # stereo runs (TECH levels on a stereo set): the kept cloud after the object's mask,
+    # statistical outlier removal and the local-surface noise filter (stereo.responses)
+    Response("points_per_100px", "kept points per 100 pixels of the object in the left image "
+             "(the density)", "points", "max", True),
+    Response("deleted_pct", "100 · points removed by the object mask, statistical outlier "
+             "removal and the local-surface noise filter / points matched", "%", "min", False),
+    Response("coverage_pct", "100 · cells of the object's left-image pixels (8 px squares) "
+             "holding a kept point", "%", "max", True),
+    Response("error_abs_mm", "mean absolute distance of the kept points to the true surface",
+             "mm", "min", False),
+    Response("error_mean_mm", "mean signed distance of the kept points to the true surface "
+             "(positive outside: a bias)", "mm", "min", False),
+    Response("error_sd_mm", "standard deviation of the signed distances to the true surface "
+             "(the noise)", "mm", "min", False),
+    Response("fit_rms_mm", "RMS residual about the best-fit plane or cylinder of an accuracy "
+             "sample", "mm", "min", False),
 )
 
 BY_NAME = {r.name: r for r in TABLE}
@@ -70,6 +86,9 @@ RESPONSES = {r.name: r.description for r in TABLE}
 """name → description (the names the study file may use)."""
 
 DEFAULT_RESPONSES = ("pct_oriented", "pct_matched", "mean_features", "reproj_error_fullres_px")
+STEREO_RESPONSES = ("points_per_100px", "deleted_pct", "coverage_pct", "error_abs_mm",
+                    "error_sd_mm")
+"""What an analysis of stereo runs studies by default: density, outliers, coverage, accuracy."""
 ACCURACY_RESPONSES = ("center_error_rel", "rotation_error_deg")
 """Pose accuracy against ground truth: analysed and selected on by default where a set has it."""
 
@@ -85,6 +104,8 @@ def better(name: str) -> str:
     return entry.better if entry else "max"
 
 
-def default_responses(has_ground_truth: bool) -> tuple[str, ...]:
-    """The responses an analysis without `responses:` studies."""
+def default_responses(has_ground_truth: bool, stereo: bool = False) -> tuple[str, ...]:
+    """The responses an analysis without `responses:` studies (of SfM runs, or of stereo)."""
+    if stereo:
+        return STEREO_RESPONSES
     return DEFAULT_RESPONSES + (ACCURACY_RESPONSES if has_ground_truth else ())

@@ -44,7 +44,10 @@ class RunSpec:
     frames (normalised, doe.core.video), None without one and then absent from `to_dict`; it
     says where the run's frames are, and is left out of `identity()` because the `images`
     fingerprint holds it already (a level choosing the frames a set's own `frames:` chose
-    gives the same runs).
+    gives the same runs). `stereo` is the TECH level's technique of a run on a stereo set
+    (doe.core.stereo_sets), None for an SfM run and then absent from `to_dict`; a stereo run
+    reads `channel` and `pyramid` as the channel and level it matches in, and its `method`
+    is OR (no enhancement).
     """
 
     method: MethodSpec
@@ -59,6 +62,7 @@ class RunSpec:
     fusion: MethodSpec | None = None
     raw: MethodSpec | None = None
     frames: dict[str, Any] | None = None
+    stereo: MethodSpec | None = None
 
     def to_dict(self) -> dict[str, Any]:
         data = {"method": self.method.to_dict(), "channel": self.channel,
@@ -70,6 +74,8 @@ class RunSpec:
             data["raw"] = self.raw.to_dict()
         if self.frames is not None:
             data["frames"] = dict(self.frames)
+        if self.stereo is not None:
+            data["stereo"] = self.stereo.to_dict()
         return data if self.seed is None else {**data, "seed": self.seed}
 
     @classmethod
@@ -80,7 +86,8 @@ class RunSpec:
                    seed=data.get("seed"),
                    fusion=MethodSpec(**data["fusion"]) if data.get("fusion") else None,
                    raw=MethodSpec(**data["raw"]) if data.get("raw") else None,
-                   frames=data.get("frames"))
+                   frames=data.get("frames"),
+                   stereo=MethodSpec(**data["stereo"]) if data.get("stereo") else None)
 
     def identity(self) -> dict[str, Any]:
         """What decides the result: everything but the set's name (a label), the seed and the

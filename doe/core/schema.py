@@ -61,6 +61,24 @@ class FramesSpec(Strict):
                                   "the last kept frame's tracked features would fall under this")
 
 
+class StereoSpec(Strict):
+    """A fixed two-camera rig's capture of one object (passive pair and/or active sequences)."""
+
+    calibration: str | None = Field(None, description="the rig's calibration file (doe "
+                                    "calibrate --stereo LEFT RIGHT writes one), relative to "
+                                    "the study file")
+    cameras: tuple[str, str] = Field(("left", "right"), description="the cameras' names in "
+                                     "the file patterns, left first")
+    passive: str | None = Field(None, description="the passive pair, e.g. 'passive/{cam}.png' "
+                                "(the default)")
+    active: str | None = Field(None, description="the structured-light sequences in projection "
+                               "order, e.g. 'active/{cam}_{index}.png' (the default)")
+    mask: str | None = Field(None, description="the object's pixels in the left image, white = "
+                             "object")
+    sample: Literal["plane", "cylinder"] | None = Field(
+        None, description="an accuracy sample: its best-fit residual is a response")
+
+
 class ImageSetSpec(Strict):
     """An image set: a folder of images, a synthetic scene, or frames of a video clip."""
 
@@ -80,12 +98,15 @@ class ImageSetSpec(Strict):
                         "(frames in file-name order), or frames named by `pattern`")
     pattern: str | None = Field(None, description="frame names of a stack set, e.g. "
                                 "'{view}_{slice}.jpg' (slice: the focus index)")
+    stereo: StereoSpec | None = Field(None, description="the folder is a stereo rig's capture "
+                                      "(TECH runs instead of SfM)")
 
 
 class FactorSpec(Strict):
     """A factor: its levels, and the role it plays when its name is not EN/PYR/CH/SET."""
 
-    role: Literal["EN", "PYR", "CH", "SET", "FUSION", "RAW", "FRAMES", "other"] | None = None
+    role: Literal["EN", "PYR", "CH", "SET", "FUSION", "RAW", "FRAMES", "TECH", "CLAY",
+                  "other"] | None = None
     levels: Union[list[LevelSpec], dict[str, Any]] | None = None
     description: str | None = None
     range: tuple[float, float] | None = Field(
@@ -163,6 +184,8 @@ class SelectionSpec(Strict):
                              "(CPU seconds: stable under load, unlike wall time)")
     alpha: float = Field(0.05, gt=0, lt=1)
     analysis: str | None = Field(None, description="analysis whose subset the selection uses")
+    per: str | None = Field(None, description="also choose a configuration for each level of "
+                            "this block factor (e.g. SET: the best configuration per object)")
 
 
 # The Poisson octree depth of the final mesh (`doe reconstruct --mesh-depth`): detail vs time.

@@ -16,6 +16,7 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from . import registry
 from .paths import frames_cache, sets_dir
@@ -39,6 +40,14 @@ class ImageSet:
     video: Path | None = None           # the clip of a video set (folder: its chosen frames)
     frames: dict | None = None          # a video set's normalised frame selection
     masks: Path | None = None           # a folder set's masks (mask_files), white = keep
+    stereo: Any = None                  # a folder stereo set's StereoCapture (stereo_sets)
+
+    @property
+    def is_stereo(self) -> bool:
+        """A stereo rig's capture: TECH runs on it instead of SfM (doe.core.stereo_sets)."""
+        if self.is_synthetic:
+            return registry.set_source("synthetic").stereo(self.synthetic)
+        return self.stereo is not None
 
     @property
     def is_video(self) -> bool:
@@ -133,6 +142,14 @@ def set_fingerprint(image_set: ImageSet, synthetic_overrides: dict | None = None
     if image_set.is_synthetic:
         return "synthetic:" + synthetic_fingerprint(synthetic_params(image_set, synthetic_overrides))
     digest = hashlib.sha256()
+    if image_set.stereo is not None:
+        for path in image_set.stereo.files():
+            relative = Path(path).relative_to(image_set.folder) if Path(path).is_relative_to(
+                image_set.folder) else Path(path).name
+            digest.update(f"{relative}\0{file_digest(Path(path))}\n".encode())
+        if image_set.stereo.sample:
+            digest.update(f"sample:{image_set.stereo.sample}".encode())
+        return "stereo:" + digest.hexdigest()[:20]
     if image_set.stacks:
         for stack in image_set.stacks:
             for frame in stack.frames:
@@ -172,7 +189,9 @@ def synthetic_folder(output: Path, params: dict) -> Path:
 def materialize_synthetic(output: Path, params: dict) -> Path:
     """Generate the set once; later calls return the cached folder."""
     folder = synthetic_folder(output, params)
-    if not (folder / "scene.json").exists():
+    # an underwater or macro set is complete with its scene.json, a tank set with its
+    # truth.json (each generator writes its folder atomically, that file inside)
+    if not any((folder / name).exists() for name in ("scene.json", "truth.json")):
         registry.set_source("synthetic").generate(folder, **params)
     return folder
 

@@ -32,6 +32,7 @@ from .raw_files import list_raw_files
 from .schema import ConstraintSpec, FactorSpec, StudyFile
 from .sets import ImageSet, list_images, mask_files, materialize_video
 from .stacks import StackError, find_stacks
+from .stereo_sets import StereoSetError, check_stereo_study, read_stereo_folder
 from .validation import first_error
 from .video import VideoError, normalise_selection, open_video
 from .yamlio import format_path, line_of, load_yaml
@@ -80,6 +81,7 @@ def load_study(path: str | Path, *, check_images: bool = True) -> Study:
                   for name, raw in spec.sets.items()}
     study.factors = _load_factors(study)
     extract_level_frames(study)
+    check_stereo_study(study)
     check_study(study)
     return study
 
@@ -98,6 +100,8 @@ def _load_set(study: Study, base: Path, name: str, raw, check_images: bool) -> I
                                   raw.stack or raw.pattern):
         raise study.error(where + ("masks",), "masks belong to a folder set of images (one "
                           "mask per image); this set is generated, a video or focus stacks")
+    if raw.stereo is not None:
+        return _stereo_set(study, where, base, raw, common)
     if raw.synthetic is not None:
         if raw.stack or raw.pattern:
             raise study.error(where + ("stack" if raw.stack else "pattern",),
@@ -187,6 +191,26 @@ def _video_set(study: Study, where: tuple, video: Path, raw, common: dict) -> Im
                           f"{raw.reference_image!r} is not one of the frames kept from {video}"
                           f"{did_you_mean(raw.reference_image, names)}")
     return ImageSet(folder=folder, images=tuple(names), video=video, frames=selection, **common)
+
+
+def _stereo_set(study: Study, where: tuple, base: Path, raw, common: dict) -> ImageSet:
+    """A folder holding a stereo rig's capture (doe.core.stereo_sets); a synthetic tank set
+    is a stereo set by its preset and takes no `stereo:`."""
+    if raw.path is None:
+        raise study.error(where + ("stereo",), "`stereo:` describes a folder's capture: give "
+                          "its `path` (a synthetic tank set is `synthetic: {preset: tank_*}`)")
+    clash = next((key for key in ("masks", "stack", "pattern", "camera")
+                  if getattr(raw, key)), None)
+    if clash:
+        raise study.error(where + (clash,), f"`{clash}` belongs to an SfM image set; a stereo "
+                          f"set gives its calibration and mask under `stereo:`")
+    folder = (base / raw.path).resolve()
+    try:
+        capture = read_stereo_folder(folder, raw.stereo, base)
+    except StereoSetError as error:
+        key = ("path",) if error.key == "path" else ("stereo", error.key)
+        raise study.error(where + key, str(error)) from None
+    return ImageSet(folder=folder, stereo=capture, **common)
 
 
 def _stack_set(study: Study, where: tuple, folder: Path, raw, check_images: bool,

@@ -21,6 +21,7 @@ from .dataset import camera_prior, prepare_images, prepare_masks
 from .metrics import NAN, accuracy_metrics, sfm_metrics
 from .payload import GroundTruth, RunPayload
 from .sfm import CameraPrior, cam_from_world_poses, load_model, run_sfm
+from .stereo_run import execute_stereo, failed_stereo_columns
 from .shared_work import COST_BASIS, Seconds, SharedLedger, lock_through_scheduler
 
 ACCURACY_KEYS = ("center_error", "center_error_rel", "rotation_error_deg",
@@ -38,6 +39,9 @@ def base_row(payload: RunPayload) -> dict:
 
 
 def failed_row(payload: RunPayload, status: str, error: str, wall: float = NAN) -> dict:
+    if payload.spec.stereo is not None:
+        return {**base_row(payload), "status": status, "error": error[-2000:],
+                **failed_stereo_columns(), "wall_time_s": wall, "cost_basis": COST_BASIS}
     return {**base_row(payload), "status": status, "error": error[-2000:],
             "pct_oriented": 0.0, "pct_matched": 0.0, "mean_features": NAN,
             "reproj_error_px": NAN, "reproj_error_fullres_px": NAN, "wall_time_s": wall,
@@ -45,7 +49,13 @@ def failed_row(payload: RunPayload, status: str, error: str, wall: float = NAN) 
 
 
 def execute(payload: RunPayload) -> dict:
-    """Run one dataset through SfM and return its result row (status ok or no-model)."""
+    """Run one dataset through SfM (a stereo capture through its technique: stereo_run) and
+    return its result row (status ok or no-model)."""
+    if payload.spec.stereo is not None:
+        Path(payload.run_dir).mkdir(parents=True, exist_ok=True)
+        (Path(payload.run_dir) / "config.json").write_text(
+            json.dumps(payload.to_json(), indent=1, default=str))
+        return execute_stereo(payload, base_row(payload))
     own_start, started_at = Seconds.now(), time.time()
     run_dir, spec = Path(payload.run_dir), payload.spec
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -49,6 +49,9 @@ class RunPayload:
     lock_scheduler: str | None = None
     # one mask per source (white = keep), for a set with `masks:`
     masks: tuple[str, ...] | None = None
+    # a stereo run's capture (doe.core.stereo_sets.StereoCapture.to_dict), its set's folder
+    # first in `sources`; None for an SfM run
+    stereo: dict | None = None
     fail_for_test: bool = field(default=False, repr=False)
     sleep_for_test: float = field(default=0.0, repr=False)
 
@@ -57,7 +60,7 @@ class RunPayload:
         data["spec"] = self.spec.to_dict()
         data["sources"], data["camera"] = list(self.sources), list(self.camera)
         for key, default in (("shared_features", None), ("developed_dir", None),
-                             ("lock_scheduler", None),
+                             ("lock_scheduler", None), ("stereo", None),
                              ("fail_for_test", False),
                              ("sleep_for_test", 0.0)):
             if data[key] == default:

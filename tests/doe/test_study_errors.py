@@ -58,7 +58,7 @@ CASES = [
      "4: sets.s2.path: no such folder: {tmp}/missing"),
     ("s2: {path: images}", "s2: {folder: images}",
      "4: sets.s2.folder: unknown key 'folder' (allowed: path, synthetic, video, frames, camera, "
-     "ground_truth, reference_image, masks, description, stack, pattern)"),
+     "ground_truth, reference_image, masks, description, stack, pattern, stereo)"),
     ("s2: {path: images}", "s2: {}",
      "4: sets.s2: an image set has `path` (a folder), `synthetic` or `video`"),
     ("name: t", "name: t\nreplicates: 0",

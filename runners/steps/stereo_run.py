@@ -1,0 +1,131 @@
+"""One stereo run: a rig's capture → the TECH level's technique → a cleaned cloud → a result row.
+
+The capture is read as the payload lists it (doe.core.stereo_sets.StereoCapture): the passive
+pair for a passive technique, each camera's pattern sequence for an active one. The rig comes
+from the set's calibration file, or for a synthetic tank set from its truth.json (the true
+rig: what a perfect calibration in the set's medium gives). The responses (stereo.responses)
+are measured against the true surface of a tank set; a folder set has no reference surface, so
+its errors are missing and its density and coverage count the pixels of its mask (all the left
+image without one). The kept cloud is written as cloud.ply: what `doe reconstruct` meshes.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from doe.core.images import read_image
+from doe.core.stereo_sets import StereoCapture
+from stereo.responses import FITS, kept_points, stereo_responses
+from stereo.rig import StereoCalibration, rectify
+from stereo.techniques import TECHNIQUES
+
+from .payload import RunPayload
+from .shared_work import COST_BASIS, Seconds
+
+CLOUD_FILE = "cloud.ply"
+
+
+def failed_stereo_columns() -> dict:
+    """What a failed stereo run scores: no points, no coverage (the rest stays missing)."""
+    return {"points_per_100px": 0.0, "coverage_pct": 0.0, "points": 0, "kept": 0}
+
+
+def execute_stereo(payload: RunPayload, base: dict) -> dict:
+    """The result row of a stereo run (`base`: the columns every row has)."""
+    own_start, started_at = Seconds.now(), time.time()
+    spec, folder = payload.spec, Path(payload.sources[0])
+    capture = StereoCapture.from_dict(payload.stereo)
+    truth = _truth(folder)
+    calibration = _calibration(capture, truth)
+    technique = TECHNIQUES[spec.stereo.name]
+    params = technique.parameters(spec.stereo.params, channel=spec.channel, level=spec.pyramid)
+    left, right = _images(capture, spec.stereo.name)
+    columns = truth["projector_columns"] if truth else _columns(len(left))
+    rect = rectify(calibration)
+    matched = Seconds.now()
+    points = technique.run(left[0] if spec.stereo.name == "PASSIVE" else left,
+                           right[0] if spec.stereo.name == "PASSIVE" else right,
+                           rect, columns, params)
+    match_time = Seconds.now() - matched
+    mask = _object_mask(folder, capture, truth, calibration.size)
+    surface = _surface(truth)
+    sample = capture.sample or (truth["object"]["name"] if truth else None)
+    sample = sample if sample in FITS else None
+    responses = stereo_responses(points, surface, mask, calibration.K1, sample=sample)
+    _write_cloud(Path(payload.run_dir) / CLOUD_FILE, kept_points(points, calibration.K1, mask))
+    own = Seconds.now() - own_start
+    return {**base, "status": "ok", "error": "", **responses.as_dict(),
+            "width": int(calibration.size[0]), "height": int(calibration.size[1]),
+            "match_s": match_time.wall, "match_cpu_s": match_time.cpu,
+            "elapsed_s": own.wall, "elapsed_cpu_s": own.cpu, "wall_time_s": own.wall,
+            "cpu_time_s": own.cpu, "cost_basis": COST_BASIS,
+            "started_at": started_at, "finished_at": time.time()}
+
+
+def _truth(folder: Path) -> dict | None:
+    path = folder / "truth.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _calibration(capture: StereoCapture, truth: dict | None) -> StereoCalibration:
+    if capture.calibration is not None:
+        return StereoCalibration.from_file(capture.calibration)
+    left, right = truth["devices"]["left"], truth["devices"]["right"]
+    # the left camera is the rig's origin, so the right camera's pose is the rig's R, T
+    return StereoCalibration(np.array(left["K"]), np.zeros(5), np.array(right["K"]),
+                             np.zeros(5), np.array(right["R"]), np.array(right["t"]),
+                             tuple(left["size"]))
+
+
+def _images(capture: StereoCapture, technique: str):
+    """(left, right): the passive pair as one-image lists, or the two active sequences."""
+    if technique == "PASSIVE":
+        if not capture.passive:
+            raise ValueError("the set has no passive pair for PASSIVE runs")
+        return [_bgr(capture.passive[0])], [_bgr(capture.passive[1])]
+    if not capture.active[0]:
+        raise ValueError("the set has no pattern sequences for ACTIVE runs")
+    return tuple(np.stack([_bgr(path) for path in frames]) for frames in capture.active)
+
+
+def _bgr(path) -> np.ndarray:
+    """The stereo techniques take OpenCV's channel order (stereo.images)."""
+    return read_image(path)[..., ::-1]
+
+
+def _columns(frames: int) -> int:
+    """The projector's columns a folder set's gray-code sequence codes: white, black, then
+    each bit and its inverse, so 2 + 2·bits frames for 2^bits columns."""
+    bits = (frames - 2) // 2
+    return 2 ** bits
+
+
+def _object_mask(folder: Path, capture: StereoCapture, truth, size) -> np.ndarray:
+    if truth is not None:
+        return np.isfinite(np.load(folder / "depth_left.npy"))
+    if capture.mask is not None:
+        image = read_image(capture.mask)
+        return (image if image.ndim == 2 else image[..., 0]) > 127
+    return np.ones(size[::-1], bool)
+
+
+def _surface(truth: dict | None):
+    """The tank object's exact surface, rebuilt from the spec its truth.json holds (nothing is
+    rendered), or None for a folder set."""
+    if truth is None:
+        return None
+    from scenes.tank import tank_surface
+    from scenes.tank_files import tank_spec_from_truth
+
+    return tank_surface(tank_spec_from_truth(truth))
+
+
+def _write_cloud(path: Path, points: np.ndarray) -> None:
+    import open3d as o3d
+
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
+    o3d.io.write_point_cloud(str(path), cloud)
