@@ -12,23 +12,27 @@ from doe.core.errors import DoeError
 @click.argument("out_dir", type=click.Path(file_okay=False))
 @click.option("--preset", help="One of the seven reference-study sets, e.g. aerial_sand; or a "
               "macro focus-stack set: macro_coin, macro_figurine; or a stereo tank: "
-              "tank_plane, tank_cylinder, tank_amphora, tank_mask.")
+              "tank_plane, tank_cylinder, tank_amphora, tank_mask; or the tank rig's "
+              "checkerboard views: tank_calibration.")
 @click.option("--layout", help="aerial, oblique_wall, close_range or far_oblique.")
 @click.option("--images", type=int, help="Number of images.")
 @click.option("--size", help="Image size WIDTHxHEIGHT, e.g. 1024x768 (montage: per tile).")
 @click.option("--turbidity", default="clear", show_default=True, help="clear, T1, T2, T2.5, T3, T3.5 or T4.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of scene and noise.")
-@click.option("--views", type=int, help="Macro presets: views on the ring.")
+@click.option("--views", type=int, help="Macro presets: views on the ring; tank_calibration: "
+              "board poses [default: 12].")
 @click.option("--stack", type=int, help="Macro presets: focus frames per view.")
 @click.option("--fnumber", type=float, help="Macro presets: nominal f-number of the lens.")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
               help="Macro presets: views rendered in parallel.")
 @click.option("--clay", default="0", show_default=True,
               help="Tank presets: clay in the water in mg/l, or 'air' (the rig out of water).")
+@click.option("--port", type=click.Choice(["flat", "dome"]),
+              help="Tank presets: the housings' port [default: flat].")
 @click.option("--montage", is_flag=True,
               help="Write OUT_DIR/montage.png: one image per preset and turbidity level.")
 def synth(out_dir, preset, layout, images, size, turbidity, seed, montage, views, stack,
-          fnumber, jobs, clay):
+          fnumber, jobs, clay, port):
     """Generate a synthetic underwater image set with exact ground truth into OUT_DIR.
 
     Writes OUT_DIR/images/*.jpg, OUT_DIR/ground_truth/ (a COLMAP text model) and
@@ -37,6 +41,10 @@ def synth(out_dir, preset, layout, images, size, turbidity, seed, montage, views
     all_in_focus/, depth/ (metres), ground_truth/ (metres, images named view_000.png).
     A tank_* preset (tank_plane, tank_cylinder, tank_amphora, tank_mask) writes a stereo
     rig's capture: passive/, active/ (the gray-code sequence), depth_*.npy and truth.json.
+    --preset tank_calibration writes the tank rig's views of an 11x8 checkerboard of 25 mm
+    squares, traced through its ports (--port flat or dome) in water, or in air with
+    --clay air: left/, right/ and truth.json, for
+    `doe calibrate OUT_DIR --board 11x8 --square 25mm --stereo left right`.
     """
     from pathlib import Path
 
@@ -50,8 +58,11 @@ def synth(out_dir, preset, layout, images, size, turbidity, seed, montage, views
     if preset in synthetic.MACRO_PRESETS:
         _macro(out_dir, preset, views, stack, size, fnumber, seed, jobs)
         return
+    if preset == "tank_calibration":
+        _tank_calibration(out_dir, size, clay, port, views, seed)
+        return
     if preset and preset.startswith("tank_"):
-        _tank(out_dir, preset, size, clay, seed)
+        _tank(out_dir, preset, size, clay, port, seed)
         return
     try:
         path = synthetic.generate_set(out_dir, preset=preset, layout=layout, images=images,
@@ -73,20 +84,44 @@ def _macro(out_dir, preset, views, stack, size, fnumber, seed, jobs) -> None:
     click.echo(f"Scale bar in mm (doe reconstruct --scale): {synthetic.scale_bar(path)}")
 
 
-def _tank(out_dir, preset, size, clay, seed) -> None:
+def _tank(out_dir, preset, size, clay, port, seed) -> None:
     from scenes.tank import render_tank, tank_spec
     from scenes.tank_files import write_tank_set
-    from scenes.tank_rig import RigSpec
-
-    import scenes as synthetic
 
     medium = _clay(clay)
     try:
-        rig = RigSpec(size=synthetic.presets.parse_size(size)) if size else RigSpec()
+        rig = _rig_spec(size, port)
         capture = render_tank(tank_spec(preset, clay_mg_l=medium, rig=rig, seed=seed))
     except ValueError as error:
         raise DoeError(str(error)) from error
     click.echo(f"Wrote {write_tank_set(out_dir, capture)}")
+
+
+def _tank_calibration(out_dir, size, clay, port, views, seed) -> None:
+    from scenes.tank_calibration import BOARD, VIEWS, write_tank_calibration_set
+
+    in_water = _clay(clay) is not None
+    if views is not None and views < 3:
+        raise DoeError(f"--views {views}: a calibration needs at least 3 board poses")
+    try:
+        written = write_tank_calibration_set(out_dir, _rig_spec(size, port), in_water=in_water,
+                                             views=views or VIEWS, seed=seed)
+    except ValueError as error:
+        raise DoeError(str(error)) from error
+    cols, rows = BOARD.inner_corners
+    click.echo(f"Wrote {written.folder}")
+    click.echo(f"Calibrate with: doe calibrate {written.folder} --board {cols}x{rows} "
+               f"--square {BOARD.square_m * 1000:g}mm --stereo left right")
+
+
+def _rig_spec(size, port):
+    """The tank rig with --size and --port where given (ValueError on a bad --size)."""
+    from scenes.tank_rig import RigSpec
+
+    import scenes as synthetic
+
+    given = {"size": synthetic.presets.parse_size(size)} if size else {}
+    return RigSpec(**given, **({"port": port} if port else {}))
 
 
 def _clay(text) -> float | None:
