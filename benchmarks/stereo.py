@@ -57,18 +57,14 @@ def run_technique(name, capture, rect, args):
 
 
 def row(clay, name, capture, points, seconds):
-    from stereo.cleaning import clean
-    from stereo.responses import on_object, stereo_responses
+    from stereo.responses import stereo_responses
 
     sample = capture.spec.object if capture.spec.object in ("plane", "cylinder") else None
     result = stereo_responses(points, capture.surface, capture.object_mask, capture.rig.left.K,
                               sample=sample)
-    kept = points[on_object(points, capture.rig.left.K, capture.object_mask)]
-    kept = kept[clean(kept)] if len(kept) else kept
-    mae = np.mean(np.abs(capture.surface.signed_distance(kept))) * 1000 if len(kept) else np.nan
     return (f"{clay:>5} {name:>8} {result.points_per_100px:8.1f} {result.deleted_pct:8.1f} "
             f"{result.coverage_pct:7.1f} {result.error_mean_mm:8.3f} {result.error_sd_mm:7.3f} "
-            f"{mae:7.3f} {result.fit_rms_mm:7.3f} {seconds:6.2f}")
+            f"{result.error_abs_mm:7.3f} {result.fit_rms_mm:7.3f} {seconds:6.2f}")
 
 
 def main():

@@ -11,8 +11,8 @@ from doe.core.grid import content_hash
 from doe.core.images import image_size, read_grey
 from doe.core.paths import developed_cache, enhanced_cache, run_dir
 from doe.core.runspec import RunSpec
-from doe.core.sets import (list_images, mask_files, materialize_synthetic, materialize_video,
-                           set_images, synthetic_stacks)
+from doe.core.sets import (is_generated, list_images, mask_files, materialize_synthetic,
+                           materialize_video, set_images, synthetic_stacks)
 from doe.core.stacks import ViewStack
 from doe.core.stereo_sets import StereoCapture, find_capture
 from runners.steps.dataset import camera_params_from_spec, raw_camera
@@ -67,7 +67,10 @@ def kept_enhancements(output: Path):
 def materialize_sets(study, runs, *, jobs: int = 1) -> None:
     """Generate every synthetic set, fuse every stack set and extract every video set's frames
     the runs need, once, before any run starts (`jobs` views fused in parallel). Loading the
-    study extracted the frames already; this puts them back if the cache lost them since."""
+    study extracted the frames already; this puts them back if the cache lost them since.
+    Synthetic sets are generated first, `jobs` at a time (a tank study renders one set per
+    object and water)."""
+    _generate_synthetic(study.output, runs, jobs)
     seen = set()
     for run in runs:
         image_set = study.sets[run.spec.set]
@@ -75,13 +78,26 @@ def materialize_sets(study, runs, *, jobs: int = 1) -> None:
             seen.add(run.spec.images)
             materialize_video(study.output, image_set.video,
                               run.spec.frames or image_set.frames)
-        params = run.spec.synthetic
-        if params is not None and run.spec.images not in seen:
-            seen.add(run.spec.images)
-            materialize_synthetic(study.output, params)
         if run.spec.fusion is not None and fused_key(run.spec) not in seen:
             seen.add(fused_key(run.spec))
             fused_images(study, run.spec, jobs=jobs)
+
+
+def _generate_synthetic(output: Path, runs, jobs: int) -> None:
+    todo = {}
+    for run in runs:
+        params = run.spec.synthetic
+        if params is not None and run.spec.images not in todo \
+                and not is_generated(output, params):
+            todo[run.spec.images] = params
+    if jobs > 1 and len(todo) > 1:
+        from joblib import Parallel, delayed
+
+        Parallel(n_jobs=min(jobs, len(todo)))(
+            delayed(materialize_synthetic)(output, params) for params in todo.values())
+        return
+    for params in todo.values():
+        materialize_synthetic(output, params)
 
 
 def _synthetic_folder(study, spec: RunSpec) -> Path:

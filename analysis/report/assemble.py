@@ -27,6 +27,7 @@ from .cache import frame_digest, job_key
 from .design import design_choice_section
 from .document import Document, Paragraph
 from .final_model import final_model_section
+from .final_stereo import final_stereo_section
 from .inputs import ReportInput
 from .jobs import run_cached
 from .overview import design_section
@@ -148,6 +149,7 @@ def assemble(report: ReportInput, jobs: int | None = None, cache=None) -> Assemb
         if points is not None:
             tables["accuracy"] = points
     sections.append(final_model_section(report.output))
+    sections.append(final_stereo_section(report.output))
     sections = [s for s in sections if s is not None]
     state = progress(report.table)
     banner = None if state.finished else f"Study in progress: {state.sentence()}"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pandas as pd
 
 from analysis.errors import AnalysisError
@@ -13,6 +15,8 @@ from doe.core.schema import GoalSpec
 from .document import Paragraph, Section
 from .formatting import table
 from .inputs import ReportInput
+
+BLOCK_ROLES = ("SET", "CLAY")
 
 
 def _declared_goals(report: ReportInput, done: pd.DataFrame) -> dict:
@@ -56,16 +60,40 @@ def choose(report: ReportInput, done: pd.DataFrame) -> tuple[Best, list[str]]:
     goals = _usable_goals(report, done, notes)
     factors, where, exclude, model, failed, random = _subset(report)
     selection = report.selection
-    # the image set is a block, not a choice: it stays in the tie model but is never "chosen"
-    # (random blocks of the selection's analysis are blocks too, and make the tie model mixed)
-    blocks = [f for f in factors if report.roles.get(f) == "SET" or f in random]
+    # the image set is a block, not a choice: it stays in the tie model but is never "chosen",
+    # and so is the water of a stereo tank (CLAY: a condition the rig meets, not a setting);
+    # random blocks of the selection's analysis are blocks too, and make the tie model mixed
+    blocks = [f for f in factors if report.roles.get(f) in BLOCK_ROLES or f in random]
     choices = [f for f in factors if f not in blocks]
 
-    def attempt(tie_model):
+    def attempt(tie_model, subset=None):
         return best_configuration(done, SelectionRequest(
-            factors=choices, blocks=blocks, goals=goals, cost=selection.cost,
-            alpha=selection.alpha, model=tie_model, where=where, exclude=exclude,
+            factors=choices, blocks=[b for b in blocks if b not in (subset or {})],
+            goals=goals, cost=selection.cost, alpha=selection.alpha, model=tie_model,
+            where=subset or where, exclude=exclude,
             failed=failed, random_blocks=bool(random)))
+    best, notes = _attempted(attempt, model, notes)
+    if selection.per and best.configuration is not None:
+        best = replace(best, per=_per_level(report, attempt, model, where),
+                       per_factor=selection.per)
+    return best, notes
+
+
+def _per_level(report: ReportInput, attempt, model, where) -> dict:
+    """`selection: {per: F}`: each level of F chosen on its own runs (F then a constant)."""
+    factor, per = report.selection.per, {}
+    for level in report.factors.get(factor, []):
+        subset = {**(where or {}), factor: [level]}
+        best, _ = _attempted(lambda tie: attempt(tie, subset), model, [])
+        per[level] = ({"configuration": None, "error": best.error} if best.error else
+                      {"configuration": best.configuration, "best_cell": best.best_cell,
+                       "n_runs": best.n_runs})
+    return per
+
+
+def _attempted(attempt, model, notes: list[str]):
+    """attempt(model) → (Best, notes): on the interaction model, else main effects when
+    empty cells leave a level's mean unestimable; a Best with `error` when neither fits."""
     try:
         try:
             return attempt(model), notes
@@ -80,6 +108,26 @@ def choose(report: ReportInput, done: pd.DataFrame) -> tuple[Best, list[str]]:
     except ValueError as error:  # AnalysisError is a ValueError too
         notes.append(f"No best configuration can be chosen yet: {error}.")
         return Best.failed(str(error)), notes
+
+
+def per_level_table(result: Best):
+    """One row per level of the `per:` factor: its own choice and its best cell's responses."""
+    rows = []
+    for level, choice in result.per.items():
+        configuration = choice.get("configuration")
+        cell = {k: v for k, v in choice.get("best_cell", {}).items()
+                if k not in (configuration or {}) and k != result.per_factor}
+        rows.append({result.per_factor: level,
+                     "chosen": ", ".join(f"{f} = {lv}" for f, lv in configuration.items())
+                     if configuration else f"none ({choice.get('error')})",
+                     "runs": choice.get("n_runs", 0),
+                     "best cell": ", ".join(f"{k} {_cell_value(v)}" for k, v in cell.items())})
+    return table(pd.DataFrame(rows), f"Per {result.per_factor}: the configuration chosen on "
+                                     f"that level's runs alone, and its best cell.")
+
+
+def _cell_value(value) -> str:
+    return f"{value:.3g}" if isinstance(value, float) else str(value)
 
 
 def _tied_costs(choice, cost: str | None) -> dict[str, str]:
@@ -128,6 +176,8 @@ def best_section(result: Best, notes: list[str], tables: dict, surface=()) -> Se
                                           "desirability, the levels tied with it, their cost "
                                           "(mean ± sd over the level's runs), the choice."))
     section.add(*[Paragraph(reason) for reason in result.reasons])
+    if result.per:
+        section.add(per_level_table(result))
     goals = pd.DataFrame([{"response": r, **g} for r, g in result.goals.items()])
     section.add(table(goals, "Goals of the desirability function (weighted geometric mean)."))
     ranking = pd.DataFrame(result.ranking)

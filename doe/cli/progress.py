@@ -44,6 +44,10 @@ def run_line(done: int, total: int, row: dict, factors, elapsed: float) -> str:
     registered = row.get("num_registered")
     registered = int(registered) if _number(registered) else 0  # a failed run has none
     seen = f" {registered}/{images} images" if images else ""
+    if "coverage_pct" in row:  # a stereo run: its cloud, not images
+        covered = row["coverage_pct"]
+        seen = f" {int(row.get('kept') or 0)} points" + \
+            (f", {covered:.0f} % covered" if _number(covered) else "")
     wall = row.get("wall_time_s")
     took = f" {duration(wall)}" if _number(wall) else ""
     eta = duration(elapsed / done * (total - done)) if done < total else "done"

@@ -56,6 +56,7 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_
     densify, and optionally mesh and scale it. Stages already done are skipped."""
     from reconstruct import Options
     from reconstruct import reconstruct as run_reconstruction
+    from reconstruct.stereo_final import is_stereo_study, stereo_final
 
     from ..core.best import read_configuration
     from ..core.errors import DoeError
@@ -65,6 +66,9 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_
         raise DoeError("give --config or --best, not both")
     trim = _trim(trim, DoeError)
     loaded = load_study(study)
+    if is_stereo_study(loaded):
+        click.echo(_stereo_text(stereo_final(loaded, config, sets)))
+        return
     if best_file:
         config = read_configuration(Path(best_file), loaded.file)
     result = run_reconstruction(loaded, Options(
@@ -74,6 +78,18 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_
         faces=faces, reduce=reduce, texture=texture,
         texture_from=texture_from, out=out, progress=sys.stderr.isatty(), against=against))
     click.echo(_describe(result) + against_text(result))
+
+
+def _stereo_text(result: dict) -> str:
+    """One line per object and water: the cloud and mesh written."""
+    lines = []
+    for model in result["models"]:
+        water = "" if model["clay"] is None else (
+            " in air" if model["clay"] == "air" else f" in water with {model['clay']} mg/l clay")
+        levels = ",".join(f"{k}={v}" for k, v in model["levels"].items())
+        mesh = f"{model['faces']} mesh faces" if model["faces"] else model.get("mesh_error", "")
+        lines.append(f"{model['set']}{water} ({levels}): {model['points']} points, {mesh}")
+    return "\n".join(lines) + f"\nOutput in {result['out_dir']}"
 
 
 def _trim(text: str, error):

@@ -59,6 +59,10 @@ class Best:
     model: str | None = None
     n_runs: int = 0
     model_kind: str | None = None
+    # `selection: {per: FACTOR}`: level of FACTOR → that level's own choice (configuration,
+    # best_cell, n_runs, or error), in the factor's declared order
+    per: dict[str, dict[str, Any]] = field(default_factory=dict)
+    per_factor: str | None = None
 
     @classmethod
     def failed(cls, error: str) -> Best:
@@ -74,7 +78,9 @@ class Best:
             "factors": {name: choice.__dict__ for name, choice in self.factors.items()},
             "reasons": self.reasons, "goals": self.goals, "bounds": self.bounds,
             "ranking": self.ranking, "alpha": self.alpha, "cost": self.cost,
-            "model": self.model, "model_kind": self.model_kind, "n_runs": self.n_runs})
+            "model": self.model, "model_kind": self.model_kind, "n_runs": self.n_runs,
+            # only with `per:`, so other studies' best.json keep their keys
+            **({"per": {"factor": self.per_factor, "levels": self.per}} if self.per else {})})
 
     def write(self, path: str | Path) -> Path:
         """Write best.json (UTF-8, indented) at `path`; returns the path."""

@@ -268,6 +268,9 @@ def _check_selection(study) -> None:
     if selection.cost and selection.cost not in RESPONSES:
         raise study.error(("selection", "cost"), f"unknown response {selection.cost!r}"
                           f"{did_you_mean(selection.cost, RESPONSES)}")
+    if selection.per is not None and selection.per not in study.factors:
+        raise study.error(("selection", "per"), f"unknown factor {selection.per!r}"
+                          f"{did_you_mean(selection.per, study.factors)}")
     names = [a.name for a in study.spec.analyses]
     if selection.analysis and selection.analysis not in names:
         raise study.error(("selection", "analysis"), f"unknown analysis {selection.analysis!r}"

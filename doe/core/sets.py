@@ -186,12 +186,18 @@ def synthetic_folder(output: Path, params: dict) -> Path:
     return sets_dir(output) / synthetic_fingerprint(params)
 
 
-def materialize_synthetic(output: Path, params: dict) -> Path:
-    """Generate the set once; later calls return the cached folder."""
+def is_generated(output: Path, params: dict) -> bool:
+    """True when the synthetic set with these parameters is in the cache, complete."""
     folder = synthetic_folder(output, params)
     # an underwater or macro set is complete with its scene.json, a tank set with its
     # truth.json (each generator writes its folder atomically, that file inside)
-    if not any((folder / name).exists() for name in ("scene.json", "truth.json")):
+    return any((folder / name).exists() for name in ("scene.json", "truth.json"))
+
+
+def materialize_synthetic(output: Path, params: dict) -> Path:
+    """Generate the set once; later calls return the cached folder."""
+    folder = synthetic_folder(output, params)
+    if not is_generated(output, params):
         registry.set_source("synthetic").generate(folder, **params)
     return folder
 

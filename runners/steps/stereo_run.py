@@ -4,9 +4,10 @@ The capture is read as the payload lists it (doe.core.stereo_sets.StereoCapture)
 pair for a passive technique, each camera's pattern sequence for an active one. The rig comes
 from the set's calibration file, or for a synthetic tank set from its truth.json (the true
 rig: what a perfect calibration in the set's medium gives). The responses (stereo.responses)
-are measured against the true surface of a tank set; a folder set has no reference surface, so
-its errors are missing and its density and coverage count the pixels of its mask (all the left
-image without one). The kept cloud is written as cloud.ply: what `doe reconstruct` meshes.
+are measured against the true surface of a tank set (a folder holding a tank's truth.json, as
+`doe synth --preset tank_*` writes, is measured against it too); a folder without one has no
+reference surface, so its errors are missing, and its density and coverage count the pixels of
+its mask (all the left image without one). The kept cloud is written as cloud.ply: what `doe reconstruct` meshes.
 """
 
 from __future__ import annotations
@@ -105,11 +106,11 @@ def _columns(frames: int) -> int:
 
 
 def _object_mask(folder: Path, capture: StereoCapture, truth, size) -> np.ndarray:
+    """The set's own mask, else a tank set's true one, else every pixel."""
+    if capture.mask is not None:
+        return read_image(capture.mask)[..., 0] > 127
     if truth is not None:
         return np.isfinite(np.load(folder / "depth_left.npy"))
-    if capture.mask is not None:
-        image = read_image(capture.mask)
-        return (image if image.ndim == 2 else image[..., 0]) > 127
     return np.ones(size[::-1], bool)
 
 
