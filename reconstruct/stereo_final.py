@@ -25,6 +25,7 @@ from doe.core.atomic import atomic_file
 from doe.core.errors import DoeError
 from doe.core.grid import expand
 from doe.core.paths import best_json, inside, run_dir
+from runners.store import stored_statuses
 
 from .clean import MIN_SHARE, large_face_mask
 from .config import parse_config, select_sets
@@ -46,7 +47,7 @@ def stereo_final(study, config: str | None = None, sets=None, depth: int = POISS
     """Build every object's final cloud and mesh; returns the summary (also summary.json)."""
     named = parse_config(config) if config else None
     chosen = _chosen(study, named)
-    runs = expand(study)
+    runs, statuses = expand(study), stored_statuses(study.output)
     set_factor = next((f.name for f in study.factors.values() if f.role == "SET"), None)
     clay = next((f for f in study.factors.values() if f.role == "CLAY"), None)
     waters = [named[clay.name]] if clay and named and clay.name in named else \
@@ -57,7 +58,7 @@ def stereo_final(study, config: str | None = None, sets=None, depth: int = POISS
         for water in waters:
             wanted = {**levels, **({set_factor: set_name} if set_factor else {}),
                       **({clay.name: water} if clay else {})}
-            run = _run_of(study, runs, wanted)
+            run = _run_of(study, runs, wanted, statuses)
             folder = inside(study.output, f"{STEREO_FOLDER}/{set_name}" +
                             (f"/{water}" if water is not None else ""))
             summary.append({"set": set_name, "clay": water, "levels": levels,
@@ -93,28 +94,34 @@ def _chosen(study, named: dict | None) -> dict:
     best = json.loads(path.read_text())
     if not best.get("configuration"):
         raise DoeError(f"{path} has no configuration; run `doe report` again")
-    chosen = {None: {k: str(v) for k, v in best["configuration"].items() if k in factors}}
+    # a factor the selection's analysis left out (held at one level there) at its first level
+    first = {name: factor.level_names[0] for name, factor in factors.items()}
+    chosen = {None: {**first, **{k: str(v) for k, v in best["configuration"].items()
+                                 if k in factors}}}
     for level, choice in (best.get("per") or {}).get("levels", {}).items():
         if choice.get("configuration"):
-            chosen[level] = {k: str(v) for k, v in choice["configuration"].items()
-                             if k in factors}
+            chosen[level] = {**first, **{k: str(v) for k, v in choice["configuration"].items()
+                                         if k in factors}}
     return chosen
 
 
-def _run_of(study, runs, wanted: dict):
+def _run_of(study, runs, wanted: dict, statuses: dict):
+    text = ", ".join(f"{k}={v}" for k, v in wanted.items())
     run = next((r for r in runs if all(r.levels.get(k) == v for k, v in wanted.items())), None)
     if run is None:
-        text = ",".join(f"{k}={v}" for k, v in wanted.items())
         raise DoeError(f"no run of the study has {text} (a constraint excludes it)")
-    if not (run_dir(study.output, run.run_id) / "cloud.ply").exists():
-        raise DoeError(f"the run {run.run_id} ({', '.join(f'{k}={v}' for k, v in wanted.items())})"
-                       f" has no cloud yet: run `doe run {study.file}` first")
+    if statuses.get(run.run_id) is None:
+        raise DoeError(f"the run {run.run_id} ({text}) has no result yet: run `doe run "
+                       f"{study.file}` first")
     return run
 
 
 def final_model(cloud_ply: Path, folder: Path, depth: int = POISSON_DEPTH,
                 min_component: float = MIN_SHARE) -> dict:
-    """folder/cloud.ply (the run's kept cloud) and folder/mesh.ply; their counts."""
+    """folder/cloud.ply (the run's kept cloud) and folder/mesh.ply; their counts. A run that
+    kept no point (the object lost in the water) wrote no cloud: an empty model."""
+    if not Path(cloud_ply).exists():
+        return {"points": 0, "faces": 0, "mesh_error": "the run kept no points"}
     cloud = o3d.io.read_point_cloud(str(cloud_ply))
     points = np.asarray(cloud.points)
     _write(folder / "cloud.ply", lambda path: o3d.io.write_point_cloud(path, cloud))

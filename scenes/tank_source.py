@@ -7,6 +7,10 @@ holds the true rig, which a study's stereo run uses as the set's calibration (wh
 calibration in the set's own medium would give).
 
 A CLAY level overrides `clay`: mg/l of clay in the water, or "air" for the rig out of it.
+`calibration` says which calibration a stereo run of the set uses: `medium` (the default) the
+true rig in the set's own medium, as a calibration through the water gives it; `air` the rig
+as calibrated out of the tank and used in the water unchanged — a flat port's focal lengths
+then short by the water's index (scenes.tank_rig). It changes no pixel, only the runs.
 """
 
 from __future__ import annotations
@@ -20,8 +24,9 @@ from .tank_rig import RigSpec
 
 TANK_GENERATOR_VERSION = "1"
 PORTS = ("flat", "dome")
+CALIBRATIONS = ("medium", "air")
 DEFAULTS = {"clay": 0.0, "size": "320x240", "port": "flat", "seed": 0, "ambient_lux": 20.0,
-            "noise": 1.0}
+            "noise": 1.0, "calibration": "medium"}
 
 
 def is_tank(params: dict) -> bool:
@@ -36,8 +41,9 @@ def validate_tank_spec(spec: dict) -> dict:
         raise SpecError(f"{unknown[0]}: a tank set takes {', '.join(['preset', *DEFAULTS])}")
     params = {**DEFAULTS, **{k: v for k, v in spec.items() if v is not None}}
     width, height = parse_size(params["size"])
-    if params["port"] not in PORTS:
-        raise SpecError(f"port: {params['port']!r} is not one of {', '.join(PORTS)}")
+    for key, choices in (("port", PORTS), ("calibration", CALIBRATIONS)):
+        if params[key] not in choices:
+            raise SpecError(f"{key}: {params[key]!r} is not one of {', '.join(choices)}")
     for key in ("ambient_lux", "noise"):
         value = params[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:

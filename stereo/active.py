@@ -1,7 +1,7 @@
 """Active stereo: a gray-code sequence per camera → matched stripe edges → a point cloud.
 
-Both sequences are rectified first, so a projector column's edge seen by both cameras lies on
-the same row of both. Along each row, the edge between projector columns j and j + 1 is where
+Both sequences are rectified first (each bit's pattern - inverse, which is all the decoding
+reads), so a projector column's edge seen by both cameras lies on the same row of both. Along each row, the edge between projector columns j and j + 1 is where
 the one bit that differs between their Gray codes flips: the zero crossing of that bit's
 pattern - inverse difference, located to a fraction of a pixel by linear interpolation
 between the two pixels either side. An edge's key (row, j) is kept where it occurs exactly
@@ -15,11 +15,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
-from .graycode import decode, frame_count
-from .images import grey_stack
-from .rig import Rectification, remap_pair, triangulate
+from .graycode import FIRST_BIT_FRAME, decode_differences, frame_count
+from .images import grey_difference
+from .rig import Rectification, triangulate
 
 MAX_GAP_PX = 8
 
@@ -49,13 +50,27 @@ def active_cloud(left_frames, right_frames, rect: Rectification, columns: int,
     if len(left_frames) != frame_count(columns):
         raise ValueError(f"pattern sequences: {len(left_frames)} images per camera, but "
                          f"{columns} projector columns need {frame_count(columns)}")
-    pairs = [remap_pair(rect, l, r) for l, r in zip(grey_stack(left_frames, params.channel),
-                                                  grey_stack(right_frames, params.channel))]
-    left, right = np.stack([l for l, _ in pairs]), np.stack([r for _, r in pairs])
-    left_edges = stripe_edges(*decode(left, columns, params.threshold, params.skip_bits))
-    right_edges = stripe_edges(*decode(right, columns, params.threshold, params.skip_bits))
+    left_x, left_y, right_x, right_y = rect.maps
+    left = rectified_differences(left_frames, left_x, left_y, params.channel)
+    right = rectified_differences(right_frames, right_x, right_y, params.channel)
+    left_edges = stripe_edges(*decode_differences(left, columns, params.threshold,
+                                                  params.skip_bits))
+    right_edges = stripe_edges(*decode_differences(right, columns, params.threshold,
+                                                   params.skip_bits))
     keys, left_x, right_x, rows = match_edges(left_edges, right_edges)
     return triangulate(rect, np.c_[left_x, rows], np.c_[right_x, rows])
+
+
+def rectified_differences(frames, map_x, map_y, channel=None) -> np.ndarray:
+    """Each bit's pattern - inverse (bits, H, W) in the rectified frame. Remapping is linear,
+    so the difference is taken first and remapped once, into one array made up front."""
+    bits = (len(frames) - FIRST_BIT_FRAME) // 2
+    out = np.empty((bits,) + map_x.shape, np.float32)
+    for bit in range(bits):
+        first = FIRST_BIT_FRAME + 2 * bit
+        cv2.remap(grey_difference(frames[first], frames[first + 1], channel), map_x, map_y,
+                  cv2.INTER_LINEAR, dst=out[bit])
+    return out
 
 
 def stripe_edges(column: np.ndarray, differences: np.ndarray, max_gap: int = MAX_GAP_PX):

@@ -32,10 +32,10 @@ def gray(index):
 
 def gray_to_binary(code):
     """The inverse of gray(): prefix xor of the bits, from the most significant down."""
-    code = np.asarray(code, np.int64)
-    binary = code.copy()
+    code = np.asarray(code)
+    binary = code.astype(code.dtype if np.issubdtype(code.dtype, np.integer) else np.int64)
     shift = 1
-    while shift < 64:
+    while shift < 8 * binary.dtype.itemsize:
         binary ^= binary >> shift
         shift *= 2
     return binary
@@ -77,14 +77,26 @@ def decode(frames, columns: int, threshold: float,
         raise ValueError(f"frames: {len(frames)} images for {columns} projector columns, "
                          f"which need {frame_count(columns)} (white, black, then "
                          f"{bit_count(columns)} patterns each with its inverse)")
+    return decode_differences(bit_differences(frames), columns, threshold, skip_bits)
+
+
+def decode_differences(differences, columns: int, threshold: float,
+                       skip_bits: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """decode from the per-bit differences (bits, H, W), most significant first: what an
+    active run computes straight from each camera's pattern pairs."""
+    if len(differences) != bit_count(columns):
+        raise ValueError(f"differences: {len(differences)} bits for {columns} projector "
+                         f"columns, which need {bit_count(columns)}")
     if not 0 <= skip_bits < bit_count(columns):
         raise ValueError(f"skip_bits: {skip_bits!r}; {columns} columns have "
                          f"{bit_count(columns)} bits, of which at least one must be used")
-    differences = bit_differences(frames)[:bit_count(columns) - skip_bits]
+    differences = np.asarray(differences)[:bit_count(columns) - skip_bits]
     columns = -(-columns // 2 ** skip_bits)       # bands of 2^skip_bits columns
-    code = np.zeros(differences.shape[1:], np.int64)
+    code = np.zeros(differences.shape[1:], np.int32)
+    valid = np.ones(differences.shape[1:], bool)
     for difference in differences:
         code = (code << 1) | (difference > 0)
+        valid &= np.abs(difference) > threshold
     column = gray_to_binary(code)
-    valid = (np.abs(differences) > threshold).all(axis=0) & (column < columns)
+    valid &= column < columns
     return np.where(valid, column, -1).astype(np.int32), differences

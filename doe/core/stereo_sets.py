@@ -152,11 +152,6 @@ def _calibrated_size(calibration: Path) -> tuple[int, int]:
     return tuple(left["image_size"])
 
 
-def is_stereo_params(params: dict | None) -> bool:
-    """True for the normalised parameters of a synthetic stereo (tank) set."""
-    return params is not None and registry.set_source("synthetic").stereo(params)
-
-
 def check_stereo_study(study) -> None:
     """What stereo sets ask of the whole study (StudyError naming the key)."""
     stereo = {name for name, image_set in study.sets.items() if image_set.is_stereo}

@@ -41,7 +41,7 @@ def execute_stereo(payload: RunPayload, base: dict) -> dict:
     spec, folder = payload.spec, Path(payload.sources[0])
     capture = StereoCapture.from_dict(payload.stereo)
     truth = _truth(folder)
-    calibration = _calibration(capture, truth)
+    calibration = _calibration(capture, truth, (spec.synthetic or {}).get("calibration"))
     technique = TECHNIQUES[spec.stereo.name]
     params = technique.parameters(spec.stereo.params, channel=spec.channel, level=spec.pyramid)
     left, right = _images(capture, spec.stereo.name)
@@ -72,10 +72,24 @@ def _truth(folder: Path) -> dict | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def _calibration(capture: StereoCapture, truth: dict | None) -> StereoCalibration:
+def _calibration(capture: StereoCapture, truth: dict | None,
+                 made_in: str | None) -> StereoCalibration:
+    """The set's calibration file; a tank set's true rig in its medium, or in air when the
+    set says it was calibrated there (`calibration: air`, scenes.tank_source)."""
     if capture.calibration is not None:
         return StereoCalibration.from_file(capture.calibration)
-    left, right = truth["devices"]["left"], truth["devices"]["right"]
+    if made_in == "air":
+        from dataclasses import replace
+
+        from scenes.tank import rig_of
+        from scenes.tank_files import tank_spec_from_truth
+
+        rig = rig_of(replace(tank_spec_from_truth(truth), clay_mg_l=None))
+        devices = {side: {"K": d.K, "R": d.R, "t": d.t, "size": d.size}
+                   for side, d in (("left", rig.left), ("right", rig.right))}
+    else:
+        devices = truth["devices"]
+    left, right = devices["left"], devices["right"]
     # the left camera is the rig's origin, so the right camera's pose is the rig's R, T
     return StereoCalibration(np.array(left["K"]), np.zeros(5), np.array(right["K"]),
                              np.zeros(5), np.array(right["R"]), np.array(right["t"]),
@@ -90,7 +104,7 @@ def _images(capture: StereoCapture, technique: str):
         return [_bgr(capture.passive[0])], [_bgr(capture.passive[1])]
     if not capture.active[0]:
         raise ValueError("the set has no pattern sequences for ACTIVE runs")
-    return tuple(np.stack([_bgr(path) for path in frames]) for frames in capture.active)
+    return tuple([_bgr(path) for path in frames] for frames in capture.active)
 
 
 def _bgr(path) -> np.ndarray:
@@ -126,7 +140,11 @@ def _surface(truth: dict | None):
 
 
 def _write_cloud(path: Path, points: np.ndarray) -> None:
+    """cloud.ply of the kept points; none when there are none (Open3D writes no empty cloud,
+    and the final model reads a missing cloud as an empty one)."""
     import open3d as o3d
 
+    if len(points) == 0:
+        return
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
     o3d.io.write_point_cloud(str(path), cloud)

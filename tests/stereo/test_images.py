@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from stereo.images import grey, grey_stack
+from stereo.images import grey, grey_difference
 
 
 def test_integer_images_are_scaled_by_their_full_range():
@@ -16,6 +16,15 @@ def test_a_channel_is_taken_from_bgr_and_none_is_the_luminance():
     image[..., 2] = 255                                     # pure red, BGR
     assert grey(image, "R")[0, 0] == 1.0 and grey(image, "B")[0, 0] == 0.0
     assert grey(image)[0, 0] == pytest.approx(0.2126)
-    assert grey_stack([image, image], "R").shape == (2, 1, 1)
     with pytest.raises(ValueError, match="channel: 'X' is not one of B, G, R"):
         grey(image, "X")
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
+@pytest.mark.parametrize("channel", [None, "B", "G", "R"])
+def test_the_difference_of_two_images_is_the_difference_of_their_greys(dtype, channel):
+    rng = np.random.default_rng(1)
+    top = np.iinfo(dtype).max
+    first, second = (rng.integers(0, top, (5, 7, 3), dtype=dtype) for _ in range(2))
+    expected = grey(first, channel) - grey(second, channel)
+    assert np.allclose(grey_difference(first, second, channel), expected, atol=1e-6)

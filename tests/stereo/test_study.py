@@ -228,3 +228,18 @@ factors:
   TECH: [PASSIVE]
   SET: [floor, plane]
 """))
+
+
+def test_a_calibration_made_in_air_biases_the_cloud_in_water(tmp_path):
+    """Behind flat ports the water lengthens the focal lengths by its index: the rig's air
+    calibration, used in the water, triangulates every point millimetres off."""
+    study = _study(tmp_path, f"""
+sets:
+  plane: {{synthetic: {{preset: tank_plane, size: {SIZE}, seed: 2, clay: 5}}}}
+factors:
+  TECH: [ACTIVE]
+  CALIB: [{{medium: {{synthetic: {{calibration: medium}}}}}}, {{air: {{synthetic: {{calibration: air}}}}}}]
+""")
+    assert main(["run", str(study), "-j", "2"]) == 0
+    error = _table(study).set_index("CALIB")["error_mean_mm"]
+    assert abs(error["medium"]) < 0.1 and abs(error["air"]) > 2.0
