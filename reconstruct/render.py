@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from .exports import texture_colours
-from .texture import _raycaster
+from .texture import raycaster
 from .viewpoints import Viewpoint
 
 BACKGROUND = (246, 246, 246)
@@ -107,7 +107,7 @@ def render_views(surface: Surface, viewpoints: list[Viewpoint],
     import open3d as o3d
 
     origin = surface.vertices.mean(axis=0)
-    scene = _raycaster(surface.vertices - origin, surface.faces)
+    scene = raycaster(surface.vertices - origin, surface.faces)
     pictures = []
     for viewpoint in viewpoints:
         rays = scene.create_rays_pinhole(

@@ -55,7 +55,7 @@ class View:
         return np.asarray(pixels, np.float64), cam[:, 2]
 
 
-def _raycaster(vertices: np.ndarray, faces: np.ndarray):
+def raycaster(vertices: np.ndarray, faces: np.ndarray):
     import open3d as o3d
 
     scene = o3d.t.geometry.RaycastingScene()
@@ -70,7 +70,7 @@ def face_scores(vertices: np.ndarray, faces: np.ndarray, views: list[View]) -> n
     normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
     centres = corners.mean(axis=1)
-    scene = _raycaster(vertices, faces)
+    scene = raycaster(vertices, faces)
     scores = np.zeros((len(faces), len(views)))
     for j, view in enumerate(views):
         pixels, depth = view.project(corners.reshape(-1, 3))
@@ -133,7 +133,7 @@ def texel_points(atlas: Atlas) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     side = atlas.size
     flat = np.column_stack([atlas.uv[:, 0] * side, (1 - atlas.uv[:, 1]) * side,
                             np.zeros(len(atlas.uv))])
-    scene = _raycaster(flat, atlas.faces)
+    scene = raycaster(flat, atlas.faces)
     rows, cols = np.mgrid[0:side, 0:side]
     origins = np.column_stack([cols.ravel() + 0.5, rows.ravel() + 0.5, np.ones(side * side)])
     rays = np.hstack([origins, np.tile([0.0, 0.0, -1.0], (side * side, 1))]).astype(np.float32)

@@ -40,7 +40,10 @@ from .texture_text import texture_options, texture_text
                    'seen in several images: "A:x,y+B:x,y"')
 @click.option("--markers", default=None,
               help='markers in the images, "DICT:SIZE" (e.g. 4x4_50:0.10m, apriltag_36h11:15cm): '
-                   "each side of each marker is a scale bar for metric/; DICT alone with --gcp")
+                   "each side of each marker is a scale bar for metric/; DICT alone with --gcp. "
+                   'Or a ChArUco board, "charuco:COLSxROWS:SQUARE[:MARKER[:DICT]]" (e.g. '
+                   "charuco:5x7:30mm; MARKER 3/4 of SQUARE, DICT 4x4_50 unless given): every two "
+                   "neighbouring corners are a scale bar; no --gcp with a board")
 @click.option("--gcp", type=click.Path(dir_okay=False), default=None,
               help="CSV of marker id,x,y,z (marker centres in your frame): copies of the model "
                    "in that frame in gcp/, with each point's residual")
@@ -118,6 +121,8 @@ def _describe(result: dict) -> str:
         parts.append(f"{mesh['faces']} mesh faces{kept}")
     if "scale" in stages:
         parts.append(f"scale ×{stages['scale']['factor']:.6g}")
+    if "pictures" in stages:
+        parts.append("pictures of the mesh in pictures/")
     return "; ".join(parts) + f". Output in {result['out_dir']}" + _blocks_text(stages) + \
         cleaning_text(stages) + markers_text(stages) + \
         texture_text(stages)
