@@ -39,11 +39,9 @@ class StereoCalibration:
     @classmethod
     def from_file(cls, path) -> "StereoCalibration":
         """From a rig's calibration file as `doe calibrate --stereo` writes it."""
-        from doe.core.calibration_file import read_camera_calibration, read_stereo_extrinsics
+        from doe.core.calibration_file import read_rig_calibration
 
-        left = read_camera_calibration(Path(path), "left")
-        right = read_camera_calibration(Path(path), "right")
-        rotation, translation = read_stereo_extrinsics(Path(path))
+        left, right, rotation, translation = read_rig_calibration(Path(path))
         return cls(left["matrix"], left["distortion"], right["matrix"], right["distortion"],
                    rotation, translation, tuple(left["image_size"]))
 

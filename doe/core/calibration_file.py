@@ -83,7 +83,19 @@ def read_camera_calibration(path: Path, camera: str | None = None) -> dict:
     """{'image_size': (w, h), 'matrix': 3×3, 'distortion': 5} of one camera of the file: its
     only one, or a rig's left camera unless `camera` names the other."""
     path = Path(path)
+    return _camera_of(path, _load(path), camera)
+
+
+def read_rig_calibration(path: Path) -> tuple[dict, dict, np.ndarray, np.ndarray]:
+    """(left camera, right camera, R, T) of a rig's file, read once: each camera as
+    read_camera_calibration gives it, X_right = R · X_left + T in metres."""
+    path = Path(path)
     data = _load(path)
+    return (_camera_of(path, data, "left"), _camera_of(path, data, "right"),
+            *_extrinsics(path, data))
+
+
+def _camera_of(path: Path, data: dict, camera: str | None) -> dict:
     cameras = data.get("cameras")
     if not isinstance(cameras, dict) or not cameras:
         raise CalibrationFileError(f"{path}: cameras: missing")
@@ -93,10 +105,9 @@ def read_camera_calibration(path: Path, camera: str | None = None) -> dict:
     return _parse_camera(path, f"cameras.{name}", cameras[name])
 
 
-def read_stereo_extrinsics(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def _extrinsics(path: Path, data: dict) -> tuple[np.ndarray, np.ndarray]:
     """(R 3×3, T 3) of a rig's file: X_right = R · X_left + T, metres."""
-    path = Path(path)
-    stereo = _load(path).get("stereo")
+    stereo = data.get("stereo")
     if not isinstance(stereo, dict):
         raise CalibrationFileError(f"{path}: stereo: missing (not a rig's calibration; "
                                    f"doe calibrate --stereo LEFT RIGHT writes one)")

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import registry
-from .calibration_file import CalibrationFileError, read_camera_calibration, read_stereo_extrinsics
+from .calibration_file import CalibrationFileError, read_rig_calibration
 from .errors import DoeError
 from .images import image_size
 from .schema import ConstraintSpec
@@ -144,9 +144,7 @@ def _calibrated_size(calibration: Path) -> tuple[int, int]:
     if not calibration.is_file():
         raise StereoSetError("calibration", f"no such calibration file: {calibration}")
     try:
-        left = read_camera_calibration(calibration, "left")
-        read_camera_calibration(calibration, "right")
-        read_stereo_extrinsics(calibration)
+        left, *_ = read_rig_calibration(calibration)
     except CalibrationFileError as error:
         raise StereoSetError("calibration", str(error)) from None
     return tuple(left["image_size"])
