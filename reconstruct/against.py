@@ -67,6 +67,13 @@ def write_record(out: Path, levels: dict, folder: Path) -> None:
         {"levels": levels, "folder": str(Path(folder).relative_to(out))}, indent=1) + "\n")
 
 
+def forget_record(out: Path) -> None:
+    """A build without a baseline drops OUT/against.json, so that the report does not set the
+    model beside a comparison made for an earlier build of it (the baseline's folder stays:
+    the next --against finds its stages done)."""
+    (Path(out) / RECORD).unlink(missing_ok=True)
+
+
 def read_record(out: Path) -> Path | None:
     """The baseline's folder named in OUT/against.json, or None without one."""
     try:

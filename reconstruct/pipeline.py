@@ -19,7 +19,8 @@ from doe.core.paths import RECONSTRUCTION, inside
 from doe.core.schema import POISSON_DEPTH
 
 from . import fusion
-from .against import against_config, against_folder, check_distinct, write_record
+from .against import (against_config, against_folder, check_distinct, forget_record,
+                      write_record)
 from .blocks import densify_blocks
 from .clean import MIN_SHARE, OUTLIERS, Cleaning, clean_dense, parse_outliers, parse_share
 from .config import make_plan
@@ -118,6 +119,8 @@ def reconstruct(study, options: Options | None = None) -> dict:
     result = {"out_dir": str(out), "stages": runner.records}
     if baseline is not None:
         result["against"] = _build_against(study, options, out, baseline)
+    else:
+        forget_record(out)
     return result
 
 

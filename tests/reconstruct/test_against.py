@@ -132,3 +132,16 @@ def test_comparison_rows_gain_and_blocks():
     assert gain_pct(3, 0) is None and gain_pct(None, 2) is None
     assert format_gain(-0.3) == "+0 %" and format_gain(150.0) == "+150 %"
     assert format_gain(None) == ""
+
+
+def test_a_build_without_a_baseline_drops_the_comparison(pair):
+    """Last in this file: it rebuilds the pair's chosen model (every stage found done)."""
+    from analysis.report.final_model import final_model_section
+
+    study, chosen, baseline, _ = pair
+    assert main(["reconstruct", str(study.file), "--config", "EN=CLAHE,PYR=0", "--dense", "cpu",
+                 "--mesh", "--trim", str(MESH["trim"]),
+                 "--mesh-depth", str(MESH["mesh_depth"])]) == 0
+    assert not (chosen / "against.json").exists() and (baseline / "stages").is_dir()
+    section = final_model_section(study.output)
+    assert not [b for b in section.blocks if getattr(b, "caption", "").startswith("Confirmation")]
