@@ -24,6 +24,7 @@ import numpy as np
 
 from doe.core.errors import DoeError
 
+from .clean import point_cloud
 from .reference import Geometry
 
 ICP_POINTS = 100_000       # model points ICP uses; more only slows it
@@ -137,12 +138,6 @@ def _diagonal(points: np.ndarray) -> float:
     return float(np.linalg.norm(points.max(0) - points.min(0)))
 
 
-def _cloud(points: np.ndarray):
-    import open3d as o3d
-
-    return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(points)))
-
-
 def _target(reference: Geometry, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """Reference points inside the box [low, high]: the cloud's own, or a mesh sampled evenly
     there (a pilot sample says what share of the surface lies in the box, so one large
@@ -174,7 +169,8 @@ def _overlap(source: np.ndarray, reference: Geometry) -> float:
         target = _target(reference, source.min(0) - margin, source.max(0) + margin)
     except DoeError:
         return 0.0
-    distances = np.asarray(_cloud(source).compute_point_cloud_distance(_cloud(target)))
+    distances = np.asarray(point_cloud(source).compute_point_cloud_distance(
+        point_cloud(target)))
     return float(np.mean(distances <= reach))
 
 
@@ -188,8 +184,8 @@ def _refine(source: np.ndarray, reference: Geometry, start: np.ndarray, name: st
     moved = source @ start[:3, :3].T + start[:3, 3]
     diagonal = _diagonal(moved)
     margin = np.full(3, 0.1 * diagonal)
-    target = _cloud(_target(reference, moved.min(0) - margin, moved.max(0) + margin))
-    cloud, matrix, result = _cloud(source), start, None
+    target = point_cloud(_target(reference, moved.min(0) - margin, moved.max(0) + margin))
+    cloud, matrix, result = point_cloud(source), start, None
     reach = START_REACH * diagonal
     for _ in range(passes):
         result = registration.registration_icp(
@@ -197,7 +193,7 @@ def _refine(source: np.ndarray, reference: Geometry, start: np.ndarray, name: st
             registration.TransformationEstimationPointToPoint(with_scaling=scaling),
             registration.ICPConvergenceCriteria(max_iteration=60))
         matrix = np.asarray(result.transformation)
-        placed = _cloud(source @ matrix[:3, :3].T + matrix[:3, 3])
+        placed = point_cloud(source @ matrix[:3, :3].T + matrix[:3, 3])
         reach = 3 * float(np.percentile(placed.compute_point_cloud_distance(target), 90))
     return Alignment("icp", name, matrix, float(result.fitness), float(result.inlier_rmse))
 

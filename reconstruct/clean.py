@@ -78,15 +78,17 @@ def parse_share(value) -> float:
     return share
 
 
-def _cloud(points: np.ndarray) -> o3d.geometry.PointCloud:
-    return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, np.float64)))
+def point_cloud(points: np.ndarray) -> o3d.geometry.PointCloud:
+    """Open3D's cloud of the points (n, 3), as float64 in one contiguous block (its copy)."""
+    return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(
+        np.ascontiguousarray(points, np.float64)))
 
 
 def outlier_mask(points: np.ndarray, neighbours: int, std_ratio: float) -> np.ndarray:
     """Mask (n,) of the points (n, 3) that statistical outlier removal keeps."""
     keep = np.zeros(len(points), bool)
     if len(points) > neighbours:
-        _, kept = _cloud(points).remove_statistical_outlier(neighbours, std_ratio)
+        _, kept = point_cloud(points).remove_statistical_outlier(neighbours, std_ratio)
         keep[np.asarray(kept, dtype=np.int64)] = True
     else:  # too few points to have statistics: keep them
         keep[:] = True
@@ -96,7 +98,7 @@ def outlier_mask(points: np.ndarray, neighbours: int, std_ratio: float) -> np.nd
 def component_labels(points: np.ndarray) -> np.ndarray:
     """A component label (n,) for each point (n, 3): points linked by gaps under
     LINK_SPACINGS point spacings share one."""
-    cloud = _cloud(points)
+    cloud = point_cloud(points)
     gaps = np.asarray(cloud.compute_nearest_neighbor_distance()) if len(points) > 1 else []
     gaps = gaps[gaps > 0] if len(gaps) else gaps   # repeated points say nothing of the spacing
     if not len(gaps):
