@@ -1,6 +1,6 @@
 """Write a synthetic image set: JPEG images with EXIF focal length, a COLMAP ground-truth model
-and scene.json (with markers, their true corners there and their centres in markers.csv); plus
-the montage of every preset in every water type."""
+and scene.json (with markers, their true corners there and their centres in markers.csv, and a
+ChArUco board's true corners by id); plus the montage of every preset in every water type."""
 
 from __future__ import annotations
 
@@ -95,6 +95,8 @@ def _describe(params: dict, the_set: _Set, names: list) -> dict:
                    "params": [round(float(v), 9) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2])]},
         "images": names,
         **({"markers": _marker_truth(the_set.scene)} if the_set.scene.markers else {}),
+        **({"charuco": {str(i): np.round(c, 9).tolist() for i, c in the_set.scene.board.items()}}
+           if the_set.scene.board else {}),
     }
 
 

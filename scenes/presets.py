@@ -11,7 +11,7 @@ import copy
 import re
 
 from doe.core.errors import DoeError, did_you_mean
-from doe.core.markers import check_dictionary, dictionary
+from doe.core.markers import check_dictionary, dictionary, parse_board
 
 LAYOUTS = ("aerial", "oblique_wall", "close_range", "far_oblique")
 
@@ -212,16 +212,22 @@ _MARKER_RULES = {"count": ("int", (1, 50)), "size": ("float", (0.02, 1.0)),
                  "spread": ("float", (0.1, 3.0))}
 
 
+def _with_defaults(name: str, value, defaults: dict, example: str) -> dict:
+    """A mapping parameter (`markers:`, `charuco:`) merged over its defaults; SpecError for
+    anything but a mapping, or a key it does not have."""
+    if not isinstance(value, dict):
+        _fail(name, f"expected a mapping such as {example}, got {value!r}")
+    for key in value:
+        if key not in defaults:
+            _fail(f"{name}.{key}", f"unknown parameter; allowed: {', '.join(defaults)}",
+                  defaults, key)
+    return {**defaults, **value}
+
+
 def _check_markers(value) -> dict:
     """{count, dictionary, size (m, the black square's side), spread (m)} with defaults."""
-    if not isinstance(value, dict):
-        _fail("markers", f"expected a mapping such as {{count: 4, dictionary: 4x4_50, "
-                         f"size: 0.15}}, got {value!r}")
-    for key in value:
-        if key not in MARKER_DEFAULTS:
-            _fail(f"markers.{key}", f"unknown parameter; allowed: {', '.join(MARKER_DEFAULTS)}",
-                  MARKER_DEFAULTS, key)
-    merged = {**MARKER_DEFAULTS, **value}
+    merged = _with_defaults("markers", value, MARKER_DEFAULTS,
+                            "{count: 4, dictionary: 4x4_50, size: 0.15}")
     try:
         name = check_dictionary(merged["dictionary"], "markers.dictionary")
     except DoeError as error:
@@ -234,17 +240,48 @@ def _check_markers(value) -> dict:
     return dict(sorted(checked.items()))
 
 
+# `charuco:` (scenes.charuco_plate), like `markers:`, is optional and has no default.
+# marker None: 3/4 of the square, as --markers charuco:… takes it
+CHARUCO_DEFAULTS = {"squares": [5, 7], "square": 0.06, "marker": None,
+                    "dictionary": "4x4_50", "spread": 0.3}
+_CHARUCO_RULES = {"square": ("float", (0.01, 0.5)), "marker": ("float_or_none", (0.005, 0.5)),
+                  "spread": ("float", (0.0, 3.0))}
+
+
+def _check_charuco(value) -> dict:
+    """{squares [cols, rows], square (m), marker (m), dictionary, spread (m)} with defaults;
+    the board itself checked (and its marker side filled in) as `doe reconstruct --markers
+    charuco:…` checks it."""
+    merged = _with_defaults("charuco", value, CHARUCO_DEFAULTS,
+                            "{squares: [5, 7], square: 0.06}")
+    squares = merged["squares"]
+    if not isinstance(squares, (list, tuple)) or len(squares) != 2:
+        _fail("charuco.squares", f"expected [columns, rows], got {squares!r}")
+    checked = {"squares": [_check_number("charuco.squares", n, "int", (2, 20)) for n in squares],
+               **{key: _check_number(f"charuco.{key}", merged[key], *rule)
+                  for key, rule in _CHARUCO_RULES.items()}}
+    cols, rows = checked["squares"]
+    marker = "" if checked["marker"] is None else f"{checked['marker']}m"
+    try:
+        board = parse_board(f"charuco:{cols}x{rows}:{checked['square']}m:{marker}:"
+                            f"{merged['dictionary']}", "charuco")
+    except DoeError as error:
+        raise SpecError(str(error)) from None
+    return dict(sorted({**checked, "marker": board.marker,
+                        "dictionary": board.dictionary}.items()))
+
+
 def validate_spec(spec: dict) -> dict:
     """The full parameter dict of a synthetic set: DEFAULTS, then the preset, then `spec`.
 
-    `spec` holds the keys of DEFAULTS plus an optional `preset` and `markers`. Raises SpecError
-    (a ValueError) naming the bad key, e.g. "turbidity: unknown value 'T5'; one of clear, T1,
-    ... (did you mean 'T4'?)".
+    `spec` holds the keys of DEFAULTS plus an optional `preset`, `markers` and `charuco`.
+    Raises SpecError (a ValueError) naming the bad key, e.g. "turbidity: unknown value 'T5';
+    one of clear, T1, ... (did you mean 'T4'?)".
     """
     if not isinstance(spec, dict):
         raise SpecError(f"synthetic: expected a mapping of parameters, got {type(spec).__name__}")
     spec = {k: v for k, v in spec.items() if v is not None or k == "focal"}
-    allowed = ("preset", *DEFAULTS, "markers")
+    allowed = ("preset", *DEFAULTS, "markers", "charuco")
     for key in spec:
         if key not in allowed:
             _fail(str(key), f"unknown parameter; allowed: {', '.join(allowed)}", allowed, key)
@@ -259,5 +296,7 @@ def validate_spec(spec: dict) -> dict:
     normalised["preset"] = preset
     if "markers" in spec:
         normalised["markers"] = _check_markers(spec["markers"])
+    if "charuco" in spec:
+        normalised["charuco"] = _check_charuco(spec["charuco"])
     # Lists, not tuples, so that the dict survives a JSON round trip unchanged (it is hashed).
     return dict(sorted(normalised.items()))

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from . import charuco_plate as boards
 from . import markers as plates
 from . import textures
 
@@ -57,6 +58,7 @@ class Scene:
     extent: tuple            # (min xyz, max xyz) of the room itself
     walls: dict              # wall face name -> (centre xyz, outward normal, length)
     markers: dict = field(default_factory=dict)   # marker id -> its 4 true corners (4, 3)
+    board: dict = field(default_factory=dict)     # ChArUco corner id -> its true point (3,)
 
 
 def mip_pyramid(texture: np.ndarray, relief=1.0, min_side: int = 8) -> list:
@@ -197,18 +199,32 @@ def _marker_quads(seed: int, placed: plates.Placed, quads: list) -> tuple[list, 
     return made, corners
 
 
+def _board_quad(seed: int, placed: boards.BoardPlaced, quads: list) -> tuple[list, dict]:
+    """The ChArUco plate (after the marker plates, clear of them and of the blocks) and its
+    true corners. Its own seed stream, as the markers have theirs."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 6]))
+    taken = plates._footprints(quads) + [q.corners()[:, :2] for q in quads if q.kind == "marker"]
+    centre, yaw = boards.place(rng, placed, taken, INTERIOR)
+    origin, u, v = boards.plate_frame(centre, yaw, placed.board)
+    levels = mip_pyramid(boards.plate_texture(placed.board), 0.0)[:1]   # see scenes.markers
+    return ([Quad(origin, u, v, levels, "marker", cell=1.0)],
+            boards.board_corners(origin, u, v, placed.board))
+
+
 @functools.lru_cache(maxsize=4)
 def build_scene(seed: int, sand_cover: float, algae: float, blocks: int,
-                markers: plates.Placed | None = None) -> Scene:
+                markers: plates.Placed | None = None,
+                board: boards.BoardPlaced | None = None) -> Scene:
     """The room for these parameters. Cached: sets that differ only in camera or water share it."""
     floor_rng, seabed_rng, wall_rng, block_rng = (
         np.random.default_rng(s) for s in np.random.SeedSequence([seed, 4]).spawn(4))
     quads = [_floor_quad(floor_rng, sand_cover, algae), *_seabed_quads(seabed_rng),
              *_wall_quads(wall_rng), *_block_quads(block_rng, blocks)]
     placed, corners = _marker_quads(seed, markers, quads) if markers else ([], {})
+    plate, board_points = _board_quad(seed, board, quads + placed) if board else ([], {})
     low = (INTERIOR[0] - WALL_THICKNESS, INTERIOR[1] - WALL_THICKNESS, 0.0)
     high = (INTERIOR[2] + WALL_THICKNESS, INTERIOR[3] + WALL_THICKNESS, WALL_HEIGHT)
-    return Scene(quads + placed, (low, high), WALL_FACES, corners)
+    return Scene(quads + placed + plate, (low, high), WALL_FACES, corners, board_points)
 
 
 def scene_for(params: dict) -> Scene:
@@ -218,4 +234,4 @@ def scene_for(params: dict) -> Scene:
         markers["count"], markers["dictionary"], markers["size"], markers["spread"],
         tuple(params["area"]))
     return build_scene(params["seed"], params["sand_cover"], params["algae"], params["blocks"],
-                       placed)
+                       placed, boards.placed_from(params))
