@@ -23,12 +23,6 @@ def element_count(path: Path, element: str) -> int:
 NORMALS = ("nx", "ny", "nz")
 
 
-def write_scaled(source: Path, target: Path, factor: float) -> None:
-    """A copy of `source` with every vertex position multiplied by `factor` (the other
-    properties, the other elements and the file format unchanged)."""
-    write_similar(source, target, factor, np.eye(3), np.zeros(3))
-
-
 def write_similar(source: Path, target: Path, scale: float, rotation, shift) -> None:
     """A copy of `source` with its vertices moved by x' = scale·R·x + shift and its normals
     (if any) turned by R; every other property, element and the file format unchanged."""

@@ -7,7 +7,7 @@ import pytest
 
 from doe.core.errors import DoeError
 from reconstruct.accuracy import quad_distances
-from reconstruct.ply import read_vertices, write_scaled
+from reconstruct.ply import read_vertices, write_similar
 from reconstruct.scale import parse_scale, triangulate
 from reconstruct.stages import StageBook, atomic_dir
 
@@ -48,9 +48,9 @@ def _ply(path, rows):
     path.write_bytes(header.encode() + body)
 
 
-def test_write_scaled_scales_positions_and_keeps_the_rest(tmp_path):
+def test_write_similar_scales_positions_and_keeps_the_rest(tmp_path):
     _ply(tmp_path / "a.ply", [(1, 2, 3, 7), (-1, 0, 0.5, 9)])
-    write_scaled(tmp_path / "a.ply", tmp_path / "b.ply", 2.0)
+    write_similar(tmp_path / "a.ply", tmp_path / "b.ply", 2.0, np.eye(3), np.zeros(3))
     scaled = read_vertices(tmp_path / "b.ply")
     assert scaled["x"].tolist() == [2, -2] and scaled["z"].tolist() == [6, 1]
     assert scaled["red"].tolist() == [7, 9]
