@@ -1,14 +1,15 @@
 """Scale and control from triangulated markers (marker_points): scale bars and a GCP frame.
 
 Scale: every side of every marker whose two corners were triangulated is a bar of the known
-size. Bar i gives the factor s_i = size / L_i (L_i its length in the model); the scale is
+size; on a ChArUco board, every two neighbouring corners (one square apart) that were. Bar i gives the factor s_i = size / L_i (L_i its length in the model); the scale is
 their mean, its spread their sample SD, and a bar's residual is s·L_i − size, what the scaled
 model gets wrong about that side (metres).
 
 Control: a CSV of marker id → x, y, z in the user's frame (any unit) names where the centres of
 some markers are. The similarity (scale, R, t) that maps the model's marker centres onto them
 in least squares (Umeyama, runners.steps.alignment) brings the model into that frame; a point's
-residual is s·R·x + t − its given coordinates.
+residual is s·R·x + t − its given coordinates. Control stays with square markers: a board's
+corners have ids of their own, not markers' (reconstruct.markers refuses a board with --gcp).
 """
 
 from __future__ import annotations
@@ -35,6 +36,26 @@ def scale_bars(corners: dict, size: float) -> dict:
     if not bars:
         raise DoeError("--markers: no marker side could be measured (both corners of a side "
                        f"must each be seen in two images); markers seen: {_ids(corners)}")
+    return _scale(bars, size)
+
+
+def board_bars(points: dict, pairs, size: float) -> dict:
+    """The same record from a ChArUco board: a bar {corners: [a, b], model_length,
+    residual_m} for every neighbouring pair (a, b) (board_detect.neighbour_pairs, one square
+    `size` apart) whose two corners `points` (id → Corner or None) holds."""
+    bars = [{"corners": [a, b],
+             "model_length": float(np.linalg.norm(points[a].xyz - points[b].xyz))}
+            for a, b in pairs if points.get(a) and points.get(b)]
+    if not bars:
+        raise DoeError("--markers: no two neighbouring board corners could be measured (each "
+                       "must be seen in two registered images); corners located: "
+                       f"{_ids(i for i, p in points.items() if p)}")
+    return _scale(bars, size)
+
+
+def _scale(bars: list[dict], size: float) -> dict:
+    """Bars of a known `size` → the record: each bar's factor size / L_i, their mean and SD,
+    and each bar's residual (metres) under that mean."""
     factors = np.array([size / bar["model_length"] for bar in bars])
     factor = float(factors.mean())
     sd = float(factors.std(ddof=1)) if len(factors) > 1 else 0.0

@@ -33,7 +33,8 @@ from .marker_edges import edge_corners
 @dataclass(frozen=True)
 class Sighting:
     """One marker in one image: the model's image name and its 4 corners (4, 2), COLMAP
-    pixels, in OpenCV's order (the marker's top-left, top-right, bottom-right, bottom-left)."""
+    pixels, in OpenCV's order (the marker's top-left, top-right, bottom-right, bottom-left);
+    for a ChArUco board's corner (board_detect), its one point (1, 2)."""
 
     image: str
     corners: np.ndarray
@@ -88,7 +89,7 @@ def detect(grey: np.ndarray, name: str) -> dict[int, np.ndarray]:
             + 0.5 for marker_id, points in zip(ids, corners) if ids.count(marker_id) == 1}
 
 
-def _grey_and_factor(colour_dir: Path, image: str, info: dict) -> tuple[np.ndarray, float]:
+def grey_and_factor(colour_dir: Path, image: str, info: dict) -> tuple[np.ndarray, float]:
     """The image to look in, and the factor from its pixels to the model's: the full-size
     original where OpenCV reads it at its recorded size (not a RAW file), else colour/."""
     original = cv2.imread(str(info["source"]), cv2.IMREAD_GRAYSCALE)
@@ -100,12 +101,18 @@ def _grey_and_factor(colour_dir: Path, image: str, info: dict) -> tuple[np.ndarr
     return grey, 1.0
 
 
-def find_markers(colour_dir: Path, manifest: dict, image_names, name: str) -> dict:
-    """id → its sightings (list of Sighting, corners in the model's pixels) in the named
-    images (model names, as in the manifest, images.json)."""
+def find_in_images(colour_dir: Path, manifest: dict, image_names, detect_one) -> dict:
+    """id → its sightings (list of Sighting, points in the model's pixels) in the named images
+    (model names, as in the manifest, images.json); `detect_one(grey)` gives id → points
+    (k, 2) in COLMAP's convention at the grey image's size."""
     seen: dict[int, list[Sighting]] = {}
     for image in sorted(image_names):
-        grey, factor = _grey_and_factor(colour_dir, image, manifest["images"][image])
-        for marker_id, corners in detect(grey, name).items():
-            seen.setdefault(marker_id, []).append(Sighting(image, corners * factor))
+        grey, factor = grey_and_factor(colour_dir, image, manifest["images"][image])
+        for found_id, points in detect_one(grey).items():
+            seen.setdefault(found_id, []).append(Sighting(image, points * factor))
     return dict(sorted(seen.items()))
+
+
+def find_markers(colour_dir: Path, manifest: dict, image_names, name: str) -> dict:
+    """id → its sightings of the markers of dictionary `name` (find_in_images)."""
+    return find_in_images(colour_dir, manifest, image_names, lambda grey: detect(grey, name))

@@ -1,4 +1,5 @@
-"""Marker corners in the sparse model: each corner triangulated from every image that sees it.
+"""Marker and ChArUco board corners in the sparse model: each corner triangulated from every
+image that sees it.
 
 pycolmap's `estimate_triangulation` (LO-RANSAC over the multi-view DLT) gives the point and its
 inliers, so one misplaced corner (a marker half in shadow, a blurred frame) does not pull it;
@@ -79,3 +80,10 @@ def triangulate_markers(model, sightings: dict) -> dict[int, list[Corner | None]
     return {marker_id: [triangulate_corner(model, [(s.image, s.corners[k]) for s in seen])
                         for k in range(4)]
             for marker_id, seen in sightings.items()}
+
+
+def triangulate_points(model, sightings: dict) -> dict[int, Corner | None]:
+    """id → its one point triangulated (None where it could not be), from sightings of one
+    point each (board_detect.find_board's ChArUco corners)."""
+    return {point_id: triangulate_corner(model, [(s.image, s.corners[0]) for s in seen])
+            for point_id, seen in sightings.items()}

@@ -1,5 +1,7 @@
 """What `doe reconstruct` prints about markers: which were found, the scale their sides give
-(mean, SD, every bar's residual) and the control transform's residual at every point."""
+(mean, SD, every bar's residual) and the control transform's residual at every point; for a
+ChArUco board, its corners located and the scale their neighbouring pairs give (every pair's
+residual when they are few, else their RMS and the largest)."""
 
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ def markers_text(stages: dict) -> str:
     record = stages.get("markers")
     if not record:
         return ""
+    if "board" in record:
+        return "".join("\n" + line for line in _board_lines(record))
     located = record["located"]
     others = [f"{i} ({len(images)} image{'s' * (len(images) > 1)})"
               for i, images in sorted(record["seen"].items(), key=lambda kv: int(kv[0]))
@@ -37,6 +41,32 @@ def _scale_lines(scale: dict) -> list[str]:
     return [f"scale from {len(scale['bars'])} marker sides of {scale['size']:g} m: "
             f"×{scale['factor']:.6g} (SD {scale['sd_pct']:.2f} %)",
             f"  side residuals (mm) by marker: {residuals}"]
+
+
+# a board's pairs listed one by one up to this many; beyond, a summary (a 5x7 board has 38)
+LISTED_PAIRS = 16
+LARGEST_PAIRS = 3       # the pairs the summary names, the largest residuals first
+
+
+def _board_lines(record: dict) -> list[str]:
+    located, seen = record["located"], record["seen"]
+    lines = [f"ChArUco board {record['markers']}: {len(located)} of {len(seen)} corners seen "
+             f"located in the model"]
+    scale = record["scale"]
+    bars = sorted(scale["bars"], key=lambda bar: -abs(bar["residual_m"]))
+    lines.append(f"scale from {len(bars)} neighbouring corner pairs of {scale['size']:g} m: "
+                 f"×{scale['factor']:.6g} (SD {scale['sd_pct']:.2f} %)")
+    if len(bars) <= LISTED_PAIRS:
+        listed = ", ".join(_pair(bar) for bar in sorted(bars, key=lambda b: b["corners"]))
+        return lines + [f"  pair residuals (mm) by corners: {listed}"]
+    rms = math.sqrt(sum(bar["residual_m"] ** 2 for bar in bars) / len(bars))
+    largest = ", ".join(_pair(bar) for bar in bars[:LARGEST_PAIRS])
+    return lines + [f"  pair residuals (mm): RMS {1000 * rms:.2f}; largest {largest}"]
+
+
+def _pair(bar: dict) -> str:
+    a, b = bar["corners"]
+    return f"{a}-{b}: {1000 * bar['residual_m']:+.2f}"
 
 
 def _decimals(value: float) -> int:
