@@ -61,10 +61,12 @@ def stereo_final(study, config: str | None = None, sets=None, depth: int = POISS
             run = _run_of(study, runs, wanted, statuses)
             folder = inside(study.output, f"{STEREO_FOLDER}/{set_name}" +
                             (f"/{water}" if water is not None else ""))
+            status = statuses[run.run_id]
+            built = final_model(run_dir(study.output, run.run_id) / "cloud.ply", folder, depth,
+                                min_component) if status == "ok" else \
+                _empty(folder, f"the run {status}; see its sfm.log")
             summary.append({"set": set_name, "clay": water, "levels": levels,
-                            "run_id": run.run_id, "folder": str(folder),
-                            **final_model(run_dir(study.output, run.run_id) / "cloud.ply",
-                                          folder, depth, min_component)})
+                            "run_id": run.run_id, "folder": str(folder), **built})
     out = inside(study.output, STEREO_FOLDER)
     write_text_atomic(out / "summary.json", json.dumps(summary, indent=1) + "\n")
     return {"out_dir": str(out), "models": summary}
@@ -121,11 +123,12 @@ def final_model(cloud_ply: Path, folder: Path, depth: int = POISSON_DEPTH,
     """folder/cloud.ply (the run's kept cloud) and folder/mesh.ply; their counts. A run that
     kept no point (the object lost in the water) wrote no cloud: an empty model."""
     if not Path(cloud_ply).exists():
-        return {"points": 0, "faces": 0, "mesh_error": "the run kept no points"}
+        return _empty(folder, "the run kept no points")
     cloud = o3d.io.read_point_cloud(str(cloud_ply))
     points = np.asarray(cloud.points)
     _write(folder / "cloud.ply", lambda path: o3d.io.write_point_cloud(path, cloud))
     if len(points) < MIN_POINTS:
+        (folder / "mesh.ply").unlink(missing_ok=True)
         return {"points": len(points), "faces": 0,
                 "mesh_error": f"{len(points)} points are too few for a surface"}
     cloud.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(NORMAL_NEIGHBOURS))
@@ -141,6 +144,13 @@ def final_model(cloud_ply: Path, folder: Path, depth: int = POISSON_DEPTH,
     _write(folder / "mesh.ply", lambda path: o3d.io.write_triangle_mesh(path, mesh))
     return {"points": len(points), "faces": len(mesh.triangles),
             "surface_kept_pct": 100.0 * near / max(surface, 1)}
+
+
+def _empty(folder: Path, why: str) -> dict:
+    """No model: and none left from an earlier build of another configuration either."""
+    for name in ("cloud.ply", "mesh.ply"):
+        (folder / name).unlink(missing_ok=True)
+    return {"points": 0, "faces": 0, "mesh_error": why}
 
 
 def _drop(mesh, faces: np.ndarray) -> None:

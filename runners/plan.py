@@ -12,7 +12,7 @@ from doe.core.images import image_size, read_grey
 from doe.core.paths import developed_cache, enhanced_cache, run_dir
 from doe.core.runspec import RunSpec
 from doe.core.sets import (is_generated, list_images, mask_files, materialize_synthetic,
-                           materialize_video, set_images, synthetic_stacks)
+                           materialize_video, set_images, synthetic_folder, synthetic_stacks)
 from doe.core.stacks import ViewStack
 from doe.core.stereo_sets import StereoCapture, find_capture
 from runners.steps.dataset import camera_params_from_spec, raw_camera
@@ -84,12 +84,11 @@ def materialize_sets(study, runs, *, jobs: int = 1) -> None:
 
 
 def _generate_synthetic(output: Path, runs, jobs: int) -> None:
-    todo = {}
+    todo = {}   # one per folder: sets that differ only in how runs read them share one
     for run in runs:
         params = run.spec.synthetic
-        if params is not None and run.spec.images not in todo \
-                and not is_generated(output, params):
-            todo[run.spec.images] = params
+        if params is not None and not is_generated(output, params):
+            todo.setdefault(synthetic_folder(output, params), params)
     if jobs > 1 and len(todo) > 1:
         from joblib import Parallel, delayed
 

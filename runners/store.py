@@ -79,7 +79,9 @@ def stored_state(output: Path) -> tuple[dict[str, str], set[str]]:
     statuses, stale = {}, set()
     for path in sorted(results_dir(output).glob("*.parquet")):
         names = pq.read_schema(path).names
-        wanted = ["status"] if "extraction_max_image_size" in names else \
+        # a stereo run (its coverage column) extracts no features: no old default bounded it
+        current = "extraction_max_image_size" in names or "coverage_pct" in names
+        wanted = ["status"] if current else \
             [c for c in ("status", "width", "height", "mean_features") if c in names]
         row = pq.read_table(path, columns=wanted).to_pylist()[0]
         statuses[path.stem] = row["status"]

@@ -34,14 +34,15 @@ from .macro import (MACRO_DEFAULTS, MACRO_GENERATOR_VERSION, MACRO_PRESETS, gene
                     validate_macro_spec)
 
 from .macro_scale import scale_bar
-from .sources import generate_any, holds_stacks, holds_stereo, validate_any, version_for
+from .sources import (generate_any, holds_stacks, holds_stereo, rendered_params, validate_any,
+                      version_for)
 
 # the study loader (core layer) validates and generates `synthetic:` sets through this registry:
 # underwater sets, macro focus-stack sets for the macro_* presets, stereo tank sets for tank_*
 provide_set_source(SetSource(kind="synthetic", version=GENERATOR_VERSION,
                              validate=validate_any, generate=generate_any,
                              version_for=version_for, holds_stacks=holds_stacks,
-                             holds_stereo=holds_stereo))
+                             holds_stereo=holds_stereo, rendered_by=rendered_params))
 
 __all__ = ["CAMERAS", "DEFAULTS", "GENERATOR_VERSION", "LAYOUTS", "PRESETS", "TURBIDITY",
            "SpecError", "generate_set", "is_complete", "montage", "validate_spec",

@@ -11,7 +11,8 @@ from __future__ import annotations
 from .generate import GENERATOR_VERSION, generate_set
 from .macro import MACRO_GENERATOR_VERSION, MACRO_PRESETS, generate_macro_set, validate_macro_spec
 from .presets import validate_spec
-from .tank_source import TANK_GENERATOR_VERSION, generate_tank, is_tank, validate_tank_spec
+from .tank_source import (TANK_GENERATOR_VERSION, generate_tank, is_tank, validate_tank_spec,
+                          without_run_keys)
 
 
 def is_macro(params: dict) -> bool:
@@ -54,3 +55,8 @@ def holds_stacks(params: dict) -> bool:
 def holds_stereo(params: dict) -> bool:
     """Tank sets hold a stereo rig's capture (passive/, active/, truth.json)."""
     return is_tank(params)
+
+
+def rendered_params(params: dict) -> dict:
+    """What the images depend on: a tank set's all but its `calibration` (scenes.tank_source)."""
+    return without_run_keys(params) if is_tank(params) else params

@@ -25,6 +25,7 @@ from .tank_rig import RigSpec
 TANK_GENERATOR_VERSION = "1"
 PORTS = ("flat", "dome")
 CALIBRATIONS = ("medium", "air")
+RUN_KEYS = ("calibration",)
 DEFAULTS = {"clay": 0.0, "size": "320x240", "port": "flat", "seed": 0, "ambient_lux": 20.0,
             "noise": 1.0, "calibration": "medium"}
 
@@ -52,6 +53,12 @@ def validate_tank_spec(spec: dict) -> dict:
     if isinstance(params["seed"], bool) or not isinstance(params["seed"], int):
         raise SpecError(f"seed: expected an integer, got {params['seed']!r}")
     return {**params, "clay": _clay(params["clay"]), "size": f"{width}x{height}"}
+
+
+def without_run_keys(params: dict) -> dict:
+    """The parameters the rendered images depend on: `calibration` only says which rig a run
+    triangulates with, so both calibrations of one capture share its folder."""
+    return {key: value for key, value in params.items() if key not in RUN_KEYS}
 
 
 def _clay(value):

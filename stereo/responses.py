@@ -96,6 +96,12 @@ def stereo_responses(points: np.ndarray, surface: Surface | None, mask: np.ndarr
     the left image (H, W) bool, K the left camera's matrix; `sample` 'plane' or 'cylinder'
     for the fit residual. Without a surface (a real capture with no reference) the errors
     are NaN."""
+    return measured(points, surface, mask, K, sample, cleaning)[0]
+
+
+def measured(points: np.ndarray, surface: Surface | None, mask: np.ndarray, K: np.ndarray,
+             sample: str | None = None, cleaning: CleaningParams = CleaningParams()):
+    """(stereo_responses' responses, the kept points (M, 3) they were measured on)."""
     if sample is not None and sample not in FITS:
         raise ValueError(f"sample: {sample!r} is not one of {', '.join(FITS)} or None")
     points = np.asarray(points, float).reshape(-1, 3)
@@ -111,4 +117,4 @@ def stereo_responses(points: np.ndarray, surface: Surface | None, mask: np.ndarr
         error_mean_mm=float(errors.mean()) if len(errors) else nan,
         error_sd_mm=float(errors.std(ddof=1)) if len(errors) > 1 else nan,
         error_abs_mm=float(np.abs(errors).mean()) if len(errors) else nan,
-        fit_rms_mm=fit, points=len(points), kept=len(kept))
+        fit_rms_mm=fit, points=len(points), kept=len(kept)), kept

@@ -36,6 +36,7 @@ class Technique:
     version: str
     params_type: type
     run: Callable[..., np.ndarray]
+    needs: str                 # "passive": the image pair; "active": the pattern sequences
     summary: str = ""
 
     def defaults(self) -> dict[str, Any]:
@@ -87,10 +88,10 @@ def _active(left, right, rect: Rectification, columns: int, params: ActiveParams
 
 
 TECHNIQUES: dict[str, Technique] = {
-    "PASSIVE": Technique("PASSIVE", "1", PassiveParams, _passive,
+    "PASSIVE": Technique("PASSIVE", "1", PassiveParams, _passive, "passive",
                          "semi-global block matching on the rectified pair, refined to "
                          "sub-pixel disparities"),
-    "ACTIVE": Technique("ACTIVE", "1", ActiveParams, _active,
+    "ACTIVE": Technique("ACTIVE", "1", ActiveParams, _active, "active",
                         "gray-code structured light: stripe edges decoded per camera, "
                         "matched by code"),
 }

@@ -9,14 +9,13 @@ import pandas as pd
 from analysis.errors import AnalysisError
 from analysis.selection import SelectionRequest, best_configuration
 from doe.core.best import Best
+from doe.core.levels import BLOCK_ROLES
 from doe.core.responses import ACCURACY_RESPONSES, better
 from doe.core.schema import GoalSpec
 
 from .document import Paragraph, Section
 from .formatting import table
 from .inputs import ReportInput
-
-BLOCK_ROLES = ("SET", "CLAY")
 
 
 def _declared_goals(report: ReportInput, done: pd.DataFrame) -> dict:
@@ -61,28 +60,32 @@ def choose(report: ReportInput, done: pd.DataFrame) -> tuple[Best, list[str]]:
     factors, where, exclude, model, failed, random = _subset(report)
     selection = report.selection
     # the image set is a block, not a choice: it stays in the tie model but is never "chosen",
-    # and so is the water of a stereo tank (CLAY: a condition the rig meets, not a setting);
-    # random blocks of the selection's analysis are blocks too, and make the tie model mixed
+    # and so is the water of a stereo tank (doe.core.levels.BLOCK_ROLES); random blocks of
+    # the selection's analysis are blocks too, and make the tie model mixed
     blocks = [f for f in factors if report.roles.get(f) in BLOCK_ROLES or f in random]
     choices = [f for f in factors if f not in blocks]
 
     def attempt(tie_model, subset=None):
         return best_configuration(done, SelectionRequest(
-            factors=choices, blocks=[b for b in blocks if b not in (subset or {})],
+            factors=choices, blocks=[b for b in blocks if subset is None or b != selection.per],
             goals=goals, cost=selection.cost, alpha=selection.alpha, model=tie_model,
             where=subset or where, exclude=exclude,
             failed=failed, random_blocks=bool(random)))
     best, notes = _attempted(attempt, model, notes)
     if selection.per and best.configuration is not None:
-        best = replace(best, per=_per_level(report, attempt, model, where),
+        best = replace(best, per=_per_level(report, attempt, model, where, exclude),
                        per_factor=selection.per)
     return best, notes
 
 
-def _per_level(report: ReportInput, attempt, model, where) -> dict:
-    """`selection: {per: F}`: each level of F chosen on its own runs (F then a constant)."""
+def _per_level(report: ReportInput, attempt, model, where, exclude) -> dict:
+    """`selection: {per: F}`: each level of F chosen on its own runs (F then a constant); the
+    levels the selection's analysis keeps only."""
     factor, per = report.selection.per, {}
-    for level in report.factors.get(factor, []):
+    kept = [str(v) for v in (where or {}).get(factor, report.factors.get(factor, []))]
+    dropped = {str(v) for v in (exclude or {}).get(factor, [])}
+    for level in [lv for lv in report.factors.get(factor, []) if lv in kept and
+                  lv not in dropped]:
         subset = {**(where or {}), factor: [level]}
         best, _ = _attempted(lambda tie: attempt(tie, subset), model, [])
         per[level] = ({"configuration": None, "error": best.error} if best.error else

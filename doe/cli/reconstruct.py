@@ -70,6 +70,7 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_
     trim = _trim(trim, DoeError)
     loaded = load_study(study)
     if is_stereo_study(loaded):
+        _check_stereo_options(DoeError)
         click.echo(_stereo_text(stereo_final(loaded, config, sets)))
         return
     if best_file:
@@ -81,6 +82,24 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_
         faces=faces, reduce=reduce, texture=texture,
         texture_from=texture_from, out=out, progress=sys.stderr.isatty(), against=against))
     click.echo(_describe(result) + against_text(result))
+
+
+# what `doe reconstruct` takes for a study of stereo sets: the rest builds an SfM model
+STEREO_OPTIONS = ("study", "config", "sets")
+
+
+def _check_stereo_options(error) -> None:
+    """One line naming the first option given that a stereo study's final model has no use
+    for (its clouds are the runs' own, meshed as they are), instead of ignoring it."""
+    from click.core import ParameterSource
+
+    context = click.get_current_context()
+    for param in context.command.params:
+        if param.name not in STEREO_OPTIONS and \
+                context.get_parameter_source(param.name) == ParameterSource.COMMANDLINE:
+            flag = param.opts[0]
+            raise error(f"{flag} builds an SfM model; a study of stereo sets takes --config "
+                        f"and --sets only (its final models are the chosen runs' clouds)")
 
 
 def _stereo_text(result: dict) -> str:

@@ -6,7 +6,7 @@ from . import registry
 from .errors import did_you_mean
 from .grid import allowed, deep_merge, iter_cells, role_level
 from .images import image_size
-from .levels import LevelError, as_level_list, check_method_params
+from .levels import BLOCK_ROLES, LevelError, as_level_list, check_method_params
 from .raw_files import SENSOR_GREEN, raw_size
 from .responses import ACCURACY_RESPONSES, RESPONSES
 from .responses import response as response_entry
@@ -271,6 +271,9 @@ def _check_selection(study) -> None:
     if selection.per is not None and selection.per not in study.factors:
         raise study.error(("selection", "per"), f"unknown factor {selection.per!r}"
                           f"{did_you_mean(selection.per, study.factors)}")
+    if selection.per is not None and study.factors[selection.per].role not in BLOCK_ROLES:
+        raise study.error(("selection", "per"), f"per: a block the selection does not choose "
+                          f"({' or '.join(BLOCK_ROLES)}), not {selection.per}, which it chooses")
     names = [a.name for a in study.spec.analyses]
     if selection.analysis and selection.analysis not in names:
         raise study.error(("selection", "analysis"), f"unknown analysis {selection.analysis!r}"

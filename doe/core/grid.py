@@ -22,6 +22,9 @@ from .sets import set_fingerprint, synthetic_params, with_set_defaults
 
 # Bump when the runner changes what a run computes (metrics, SfM calls).
 RUNNER_VERSION = "2"
+# Bump when a stereo run computes otherwise (cleaning, responses; the techniques have their own
+# versions): stereo run ids hash this instead of the SfM runner's and pycolmap's versions.
+STEREO_RUNNER_VERSION = "1"
 
 
 @dataclass(frozen=True)
@@ -193,11 +196,12 @@ def expand(study) -> list[Run]:
         # the set's name labels the cell, but only its content fingerprint decides the result
         identity = cell.identity()
         cell_id = content_hash(identity)
+        versions = {"runner": RUNNER_VERSION, "pycolmap": pycolmap.__version__} \
+            if cell.stereo is None else {"stereo_runner": STEREO_RUNNER_VERSION}
         for replicate in range(cell_replicates(study, levels)):
             seed = study.spec.seed + replicate
             spec = cell.with_seed(seed)
-            run_id = content_hash({**identity, "seed": seed, "runner": RUNNER_VERSION,
-                                   "pycolmap": pycolmap.__version__})
+            run_id = content_hash({**identity, "seed": seed, **versions})
             runs.append(Run(run_id=run_id, cell_id=cell_id, levels=levels,
                             replicate=replicate, seed=seed, spec=spec))
     return runs

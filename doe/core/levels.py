@@ -33,6 +33,9 @@ from .validation import first_error
 from .video import VideoError, normalise_selection
 
 ROLES = ("EN", "PYR", "CH", "SET", "FUSION", "RAW", "FRAMES", "TECH", "CLAY")
+# factors the selection never chooses but blocks on: the image set, and the water of a stereo
+# tank (a condition the rig meets, not a setting); `selection: {per: F}` takes one of them
+BLOCK_ROLES = ("SET", "CLAY")
 OTHER_LEVEL_KEYS = ("sfm", "enhance", "synthetic", "description")
 
 
@@ -103,12 +106,16 @@ def parse_levels(role: str, raw, *, set_names) -> tuple[Level, ...]:
              "FRAMES": _frames_level, "TECH": _technique_level, "CLAY": _clay_level,
              "PYR": _pyramid_level, "CH": _channel_level,
              "SET": lambda p, n, s: _set_level(p, n, s, set_names)}.get(role, _other_level)
-    levels, seen = [], set()
+    levels, seen, values = [], set(), {}
     for path, name, settings in split_levels(raw):
         if name in seen:
             raise LevelError(path, f"duplicate level {name!r}")
         seen.add(name)
-        levels.append(parse(path, name, settings))
+        level = parse(path, name, settings)
+        if role == "CLAY" and level.value in values:   # 5 and 5.0: one water, one run id
+            raise LevelError(path, f"{name!r} is the same water as {values[level.value]!r}")
+        values[level.value] = name
+        levels.append(level)
     return tuple(levels)
 
 
@@ -169,7 +176,7 @@ def _clay_level(path, name, settings) -> Level:
         value = float(name)
     except ValueError:
         value = -1.0
-    if not value >= 0:
+    if not 0 <= value < float("inf"):
         raise LevelError(path, f"a CLAY level is clay in mg/l (≥ 0) or air, got {name!r}")
     return Level(name=name, value=value, synthetic={"clay": value})
 

@@ -61,6 +61,9 @@ class SetSource:
     holds_stacks: Callable[[dict], bool] | None = None
     # True when they hold a stereo rig's capture (folder/passive/, folder/active/)
     holds_stereo: Callable[[dict], bool] | None = None
+    # the parameters the images depend on (None: all of them): those that only change how a
+    # run reads the set (a tank's `calibration`) share one generated folder
+    rendered_by: Callable[[dict], dict] | None = None
 
     def version_of(self, params: dict) -> str:
         return self.version_for(params) if self.version_for else self.version
@@ -70,6 +73,9 @@ class SetSource:
 
     def stereo(self, params: dict) -> bool:
         return bool(self.holds_stereo and self.holds_stereo(params))
+
+    def rendered(self, params: dict) -> dict:
+        return self.rendered_by(params) if self.rendered_by else params
 
 
 @dataclass

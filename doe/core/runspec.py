@@ -91,11 +91,15 @@ class RunSpec:
 
     def identity(self) -> dict[str, Any]:
         """What decides the result: everything but the set's name (a label), the seed and the
-        frame selection (in `images` already)."""
+        frame selection (in `images` already); of a stereo run, neither the SfM options nor
+        the camera prior either, which it does not read."""
         data = self.to_dict()
         data.pop("set")
         data.pop("seed", None)
         data.pop("frames", None)
+        if self.stereo is not None:
+            data.pop("sfm")
+            data.pop("camera")
         return data
 
     def with_seed(self, seed: int) -> RunSpec:

@@ -182,8 +182,10 @@ def synthetic_params(image_set: ImageSet, overrides: dict | None = None) -> dict
 
 
 def synthetic_folder(output: Path, params: dict) -> Path:
-    """Where a synthetic set with these parameters is (or will be) generated."""
-    return sets_dir(output) / synthetic_fingerprint(params)
+    """Where a synthetic set with these parameters is (or will be) generated: named by the
+    parameters its images depend on, so sets that differ only in how runs read them share it."""
+    rendered = registry.set_source("synthetic").rendered(params)
+    return sets_dir(output) / synthetic_fingerprint(rendered)
 
 
 def is_generated(output: Path, params: dict) -> bool:

@@ -31,6 +31,7 @@ CAMERAS = ("left", "right")
 PASSIVE_PATTERN = "passive/{cam}.png"
 ACTIVE_PATTERN = "active/{cam}_{index}.png"
 SAMPLES = ("plane", "cylinder")
+TRUTH_FILES = ("truth.json", "depth_left.npy")
 
 
 class StereoSetError(DoeError):
@@ -51,19 +52,24 @@ class StereoCapture:
     calibration: str | None
     mask: str | None = None
     sample: str | None = None
+    # a tank's truth.json and left depth map in the folder (doe synth's layout): the reference
+    # surface and object mask a run measures against, so part of the set's fingerprint
+    truth: tuple[str, ...] = ()
 
     def files(self) -> list[str]:
         return [*self.passive, *self.active[0], *self.active[1],
-                *(f for f in (self.calibration, self.mask) if f)]
+                *(f for f in (self.calibration, self.mask) if f), *self.truth]
 
     def to_dict(self) -> dict:
         return {"passive": list(self.passive), "active": [list(a) for a in self.active],
-                "calibration": self.calibration, "mask": self.mask, "sample": self.sample}
+                "calibration": self.calibration, "mask": self.mask, "sample": self.sample,
+                "truth": list(self.truth)}
 
     @classmethod
     def from_dict(cls, data: dict) -> "StereoCapture":
         return cls(tuple(data["passive"]), tuple(tuple(a) for a in data["active"]),
-                   data.get("calibration"), data.get("mask"), data.get("sample"))
+                   data.get("calibration"), data.get("mask"), data.get("sample"),
+                   tuple(data.get("truth", ())))
 
 
 def read_stereo_folder(folder: Path, spec, base: Path) -> StereoCapture:
@@ -93,8 +99,10 @@ def read_stereo_folder(folder: Path, spec, base: Path) -> StereoCapture:
     if spec.sample is not None and spec.sample not in SAMPLES:
         raise StereoSetError("sample", f"sample: {spec.sample!r} is not one of "
                              f"{', '.join(SAMPLES)}")
+    truth = tuple(str(folder / name) for name in TRUTH_FILES) \
+        if all((folder / name).is_file() for name in TRUTH_FILES) else ()
     return StereoCapture(passive, active, str(calibration), str(mask) if mask else None,
-                         spec.sample)
+                         spec.sample, truth)
 
 
 def find_capture(folder: Path, passive: str | None = None, active: str | None = None,
@@ -111,7 +119,10 @@ def find_capture(folder: Path, passive: str | None = None, active: str | None = 
 
 
 def _passive(folder: Path, pattern: str, cameras) -> tuple[str, ...]:
-    found = [folder / pattern.format(cam=cam) for cam in cameras]
+    if "{cam}" not in pattern or "{" in pattern.replace("{cam}", ""):
+        raise StereoSetError("passive", f"passive: {pattern!r} names the pair by {{cam}} "
+                             f"alone, e.g. 'passive/{{cam}}.png'")
+    found = [folder / pattern.replace("{cam}", cam) for cam in cameras]
     present = [path.is_file() for path in found]
     if any(present) and not all(present):
         missing = found[present.index(False)]
@@ -121,18 +132,27 @@ def _passive(folder: Path, pattern: str, cameras) -> tuple[str, ...]:
 
 def _active(folder: Path, pattern: str, cameras) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """Each camera's frames matching the pattern, in the order of their {index} numbers."""
-    if "{index}" not in pattern or "{cam}" not in pattern:
-        raise StereoSetError("active", f"active: {pattern!r} must contain {{cam}} and {{index}}")
+    if "{index}" not in pattern or "{cam}" not in pattern or \
+            "{" in pattern.replace("{cam}", "").replace("{index}", ""):
+        raise StereoSetError("active", f"active: {pattern!r} names the frames by {{cam}} and "
+                             f"{{index}} alone, e.g. 'active/{{cam}}_{{index}}.png'")
     sequences = []
     for cam in cameras:
         name = pattern.replace("{cam}", cam)
         where = (folder / name).parent
+        if "{index}" in str(Path(name).parent):
+            raise StereoSetError("active", f"active: {pattern!r}: {{index}} belongs in the file "
+                                 f"name, not in a folder")
         regex = re.compile(re.escape(Path(name).name).replace(r"\{index\}", r"(\d+)") + "$")
         frames = sorted(((int(m.group(1)), path) for path in where.glob("*")
                          if (m := regex.match(path.name))), key=lambda item: item[0]) \
             if where.is_dir() else []
         sequences.append(tuple(str(path) for _, path in frames))
     left, right = sequences
+    if left and (len(left) < 4 or len(left) % 2):
+        raise StereoSetError("active", f"{len(left)} active images per camera in {folder}: a "
+                             f"gray-code sequence is a white and a black frame, then each "
+                             f"bit's pattern and its inverse (an even count, at least 4)")
     if len(left) != len(right):
         raise StereoSetError("active", f"pattern sequences of unequal length in {folder}: "
                              f"{cameras[0]} has {len(left)} images, {cameras[1]} "
@@ -179,6 +199,7 @@ def check_stereo_study(study) -> None:
                               f"synthetic tank sets; {real} is a folder: give one set per "
                               f"turbidity and a SET factor instead")
     _check_channels_and_levels(study, roles)
+    _check_captures(study, stereo, roles["TECH"])
     _level_once(study, roles)
     _stereo_goals(study)
 
@@ -195,6 +216,22 @@ def _stereo_goals(study) -> None:
     if "goals" not in study.spec.selection.model_fields_set:
         study.spec.selection.goals = {name: GoalSpec(goal=goal, weight=weight)
                                       for name, (goal, weight) in STEREO_GOALS.items()}
+
+
+def _check_captures(study, stereo, tech) -> None:
+    """Each folder set holds what every TECH level reads: the pair, or the sequences."""
+    techniques = registry.techniques()
+    for name in sorted(stereo):
+        capture = study.sets[name].stereo
+        if capture is None:       # a synthetic tank set renders both
+            continue
+        held = {"passive": bool(capture.passive), "active": bool(capture.active[0])}
+        for level in tech.levels:
+            needs = techniques[level.value].needs
+            if not held[needs]:
+                raise study.error(("sets", name, "stereo", needs), f"{tech.name} = {level.name} "
+                                  f"reads the {needs} images, and set {name} has none "
+                                  f"(its {needs}: pattern matches no file)")
 
 
 def _check_channels_and_levels(study, roles) -> None:

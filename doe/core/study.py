@@ -199,8 +199,8 @@ def _stereo_set(study: Study, where: tuple, base: Path, raw, common: dict) -> Im
     if raw.path is None:
         raise study.error(where + ("stereo",), "`stereo:` describes a folder's capture: give "
                           "its `path` (a synthetic tank set is `synthetic: {preset: tank_*}`)")
-    clash = next((key for key in ("masks", "stack", "pattern", "camera")
-                  if getattr(raw, key)), None)
+    clash = next((key for key in ("masks", "stack", "pattern", "camera", "ground_truth",
+                                  "reference_image") if getattr(raw, key)), None)
     if clash:
         raise study.error(where + (clash,), f"`{clash}` belongs to an SfM image set; a stereo "
                           f"set gives its calibration and mask under `stereo:`")

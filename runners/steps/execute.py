@@ -51,15 +51,12 @@ def failed_row(payload: RunPayload, status: str, error: str, wall: float = NAN) 
 def execute(payload: RunPayload) -> dict:
     """Run one dataset through SfM (a stereo capture through its technique: stereo_run) and
     return its result row (status ok or no-model)."""
-    if payload.spec.stereo is not None:
-        Path(payload.run_dir).mkdir(parents=True, exist_ok=True)
-        (Path(payload.run_dir) / "config.json").write_text(
-            json.dumps(payload.to_json(), indent=1, default=str))
-        return execute_stereo(payload, base_row(payload))
-    own_start, started_at = Seconds.now(), time.time()
     run_dir, spec = Path(payload.run_dir), payload.spec
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.json").write_text(json.dumps(payload.to_json(), indent=1, default=str))
+    if spec.stereo is not None:
+        return execute_stereo(payload, base_row(payload))
+    own_start, started_at = Seconds.now(), time.time()
     sources = [Path(p) for p in payload.sources]
     image_dir = run_dir / "images"
     shared = SharedLedger()

@@ -7,7 +7,8 @@ rig: what a perfect calibration in the set's medium gives). The responses (stere
 are measured against the true surface of a tank set (a folder holding a tank's truth.json, as
 `doe synth --preset tank_*` writes, is measured against it too); a folder without one has no
 reference surface, so its errors are missing, and its density and coverage count the pixels of
-its mask (all the left image without one). The kept cloud is written as cloud.ply: what `doe reconstruct` meshes.
+its mask (all the left image without one). The kept cloud is written as cloud.ply: what
+`doe reconstruct` meshes.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ import numpy as np
 
 from doe.core.images import read_image
 from doe.core.stereo_sets import StereoCapture
-from stereo.responses import FITS, kept_points, stereo_responses
+from stereo.graycode import FIRST_BIT_FRAME
+from stereo.responses import FITS, measured
 from stereo.rig import StereoCalibration, rectify
 from stereo.techniques import TECHNIQUES
 
@@ -40,24 +42,22 @@ def execute_stereo(payload: RunPayload, base: dict) -> dict:
     own_start, started_at = Seconds.now(), time.time()
     spec, folder = payload.spec, Path(payload.sources[0])
     capture = StereoCapture.from_dict(payload.stereo)
-    truth = _truth(folder)
+    truth = _truth(folder, capture)
     calibration = _calibration(capture, truth, (spec.synthetic or {}).get("calibration"))
     technique = TECHNIQUES[spec.stereo.name]
     params = technique.parameters(spec.stereo.params, channel=spec.channel, level=spec.pyramid)
-    left, right = _images(capture, spec.stereo.name)
+    left, right = _images(capture, technique.needs)
     columns = truth["projector_columns"] if truth else _columns(len(left))
     rect = rectify(calibration)
     matched = Seconds.now()
-    points = technique.run(left[0] if spec.stereo.name == "PASSIVE" else left,
-                           right[0] if spec.stereo.name == "PASSIVE" else right,
-                           rect, columns, params)
+    points = technique.run(left, right, rect, columns, params)
     match_time = Seconds.now() - matched
     mask = _object_mask(folder, capture, truth, calibration.size)
     surface = _surface(truth)
     sample = capture.sample or (truth["object"]["name"] if truth else None)
     sample = sample if sample in FITS else None
-    responses = stereo_responses(points, surface, mask, calibration.K1, sample=sample)
-    _write_cloud(Path(payload.run_dir) / CLOUD_FILE, kept_points(points, calibration.K1, mask))
+    responses, kept = measured(points, surface, mask, calibration.K1, sample=sample)
+    _write_cloud(Path(payload.run_dir) / CLOUD_FILE, kept)
     own = Seconds.now() - own_start
     return {**base, "status": "ok", "error": "", **responses.as_dict(),
             "width": int(calibration.size[0]), "height": int(calibration.size[1]),
@@ -67,9 +67,12 @@ def execute_stereo(payload: RunPayload, base: dict) -> dict:
             "started_at": started_at, "finished_at": time.time()}
 
 
-def _truth(folder: Path) -> dict | None:
+def _truth(folder: Path, capture: StereoCapture) -> dict | None:
+    """A tank's truth: a synthetic set's own, or the one a folder set found beside its images
+    (and fingerprinted)."""
     path = folder / "truth.json"
-    return json.loads(path.read_text()) if path.is_file() else None
+    known = capture.calibration is None or str(path) in capture.truth
+    return json.loads(path.read_text()) if known and path.is_file() else None
 
 
 def _calibration(capture: StereoCapture, truth: dict | None,
@@ -96,14 +99,10 @@ def _calibration(capture: StereoCapture, truth: dict | None,
                              tuple(left["size"]))
 
 
-def _images(capture: StereoCapture, technique: str):
-    """(left, right): the passive pair as one-image lists, or the two active sequences."""
-    if technique == "PASSIVE":
-        if not capture.passive:
-            raise ValueError("the set has no passive pair for PASSIVE runs")
-        return [_bgr(capture.passive[0])], [_bgr(capture.passive[1])]
-    if not capture.active[0]:
-        raise ValueError("the set has no pattern sequences for ACTIVE runs")
+def _images(capture: StereoCapture, needs: str):
+    """(left, right): the passive pair's images, or the two active sequences (lists)."""
+    if needs == "passive":
+        return _bgr(capture.passive[0]), _bgr(capture.passive[1])
     return tuple([_bgr(path) for path in frames] for frames in capture.active)
 
 
@@ -113,10 +112,9 @@ def _bgr(path) -> np.ndarray:
 
 
 def _columns(frames: int) -> int:
-    """The projector's columns a folder set's gray-code sequence codes: white, black, then
-    each bit and its inverse, so 2 + 2·bits frames for 2^bits columns."""
-    bits = (frames - 2) // 2
-    return 2 ** bits
+    """The projector's columns a folder set's gray-code sequence codes: frame_count(2^bits)
+    frames (white, black, then each bit and its inverse; the set's checks made it even)."""
+    return 2 ** ((frames - FIRST_BIT_FRAME) // 2)
 
 
 def _object_mask(folder: Path, capture: StereoCapture, truth, size) -> np.ndarray:

@@ -76,7 +76,9 @@ def test_each_water_renders_its_own_set_and_the_run_ids_are_content(tank_study):
     assert len({run.spec.images for run in runs}) == 4   # 2 objects × 2 waters
     assert len({run.run_id for run in runs}) == 8
     assert {run.spec.stereo.name for run in runs} == {"PASSIVE", "ACTIVE"}
-    assert "stereo" not in expand(load_study(tank_study))[0].spec.to_dict()["method"]
+    # a stereo run reads no SfM option and no camera prior: neither is part of its id
+    identity = runs[0].spec.identity()
+    assert "stereo" in identity and "sfm" not in identity and "camera" not in identity
 
 
 def test_the_report_chooses_a_technique_per_object_and_reconstruct_meshes_it(tank_study,
@@ -152,7 +154,10 @@ def test_a_folder_capture_runs_like_a_synthetic_one(capture, tmp_path):
     # no reference surface: no error, but the best-fit plane's residual is measured
     assert np.isnan(row["error_abs_mm"]) and row["fit_rms_mm"] < 0.3
     # the same capture with the tank's truth beside it is measured against its surface
-    with_truth = _folder_study(capture, "{calibration: rig.yaml, mask: mask.png}")
+    (tmp_path / "truth").mkdir()
+    shutil.copytree(capture / "plane", tmp_path / "truth" / "plane")
+    shutil.copy(capture / "rig.yaml", tmp_path / "truth")
+    with_truth = _folder_study(tmp_path / "truth", "{calibration: rig.yaml, mask: mask.png}")
     assert main(["run", str(with_truth)]) == 0
     assert _table(with_truth).iloc[0]["error_abs_mm"] < 0.3
 
@@ -165,8 +170,9 @@ def _error(study: Path, capsys) -> str:
     return lines[0]
 
 
-def test_a_stereo_set_without_calibration_is_one_error(capture, capsys):
-    message = _error(_folder_study(capture, "{mask: mask.png}"), capsys)
+def test_a_stereo_set_without_calibration_is_one_error(capture, tmp_path, capsys):
+    shutil.copytree(capture / "plane", tmp_path / "plane")
+    message = _error(_folder_study(tmp_path, "{mask: mask.png}"), capsys)
     assert "sets.plane.stereo.calibration" in message and "needs its rig's calibration" \
         in message
 
@@ -243,3 +249,79 @@ factors:
     assert main(["run", str(study), "-j", "2"]) == 0
     error = _table(study).set_index("CALIB")["error_mean_mm"]
     assert abs(error["medium"]) < 0.1 and abs(error["air"]) > 2.0
+
+
+
+def _copy(capture: Path, folder: Path) -> Path:
+    shutil.copytree(capture / "plane", folder / "plane")
+    shutil.copy(capture / "rig.yaml", folder)
+    return folder
+
+
+def test_a_technique_needs_what_it_reads_and_a_sequence_must_be_whole(capture, tmp_path,
+                                                                      capsys):
+    folder = _copy(capture, tmp_path / "pair")
+    shutil.rmtree(folder / "plane" / "active")
+    message = _error(_folder_study(folder, "{calibration: rig.yaml}"), capsys)
+    assert "sets.plane.stereo.active" in message and "reads the active images" in message
+    folder = _copy(capture, tmp_path / "odd")
+    for side in ("left", "right"):
+        sorted((folder / "plane" / "active").glob(f"{side}_*.png"))[-1].unlink()
+    message = _error(_folder_study(folder, "{calibration: rig.yaml}"), capsys)
+    assert "17 active images per camera" in message and "an even count" in message
+
+
+@pytest.mark.parametrize("stereo, message", [
+    ("{calibration: rig.yaml, passive: 'p/{camera}.png'}", "names the pair by {cam} alone"),
+    ("{calibration: rig.yaml, active: 'active/{cam}_{i}.png'}", "names the frames by {cam}"),
+    ("{calibration: rig.yaml, active: 'a{index}/{cam}_{index}.png'}", "in the file name"),
+])
+def test_bad_file_patterns_are_one_line(capture, tmp_path, capsys, stereo, message):
+    assert message in _error(_folder_study(_copy(capture, tmp_path), stereo), capsys)
+
+
+@pytest.mark.parametrize("factors, message", [
+    ("TECH: [PASSIVE]\n  CLAY: [5, 5.0]", "'5.0' is the same water as '5'"),
+    ("TECH: [PASSIVE]\n  CLAY: [air, .inf]", "a CLAY level is clay in mg/l"),
+    ("TECH: [PASSIVE, ACTIVE]\nselection: {per: TECH}", "per: a block the selection does not"),
+])
+def test_more_bad_stereo_factors(tmp_path, factors, message):
+    with pytest.raises(StudyError, match=message):
+        load_study(_study(tmp_path, f"""
+sets:
+  plane: {{synthetic: {{preset: tank_plane, size: {SIZE}}}}}
+factors:
+  {factors}
+"""))
+
+
+def test_both_calibrations_of_a_capture_share_its_rendered_folder(tmp_path):
+    from doe.core.sets import synthetic_folder
+
+    study = load_study(_study(tmp_path, f"""
+sets:
+  plane: {{synthetic: {{preset: tank_plane, size: {SIZE}}}}}
+factors:
+  TECH: [ACTIVE]
+  CALIB: [{{medium: {{synthetic: {{calibration: medium}}}}}}, {{air: {{synthetic: {{calibration: air}}}}}}]
+"""))
+    medium, air = expand(study)
+    assert medium.run_id != air.run_id and medium.spec.images != air.spec.images
+    assert synthetic_folder(study.output, medium.spec.synthetic) == \
+        synthetic_folder(study.output, air.spec.synthetic)
+
+
+def test_a_stereo_result_of_a_large_rig_is_never_taken_for_a_stale_sfm_one(tmp_path):
+    from runners.store import stored_state, write_result
+
+    write_result(tmp_path, {"run_id": "a" * 16, "status": "ok", "width": 4000,
+                            "height": 3000, "coverage_pct": 80.0, "points_per_100px": 40.0})
+    statuses, stale = stored_state(tmp_path)
+    assert statuses == {"a" * 16: "ok"} and not stale
+
+
+def test_options_of_an_sfm_model_are_one_line_on_a_stereo_study(tank_study, capsys):
+    capsys.readouterr()
+    assert main(["reconstruct", str(tank_study), "--markers", "4x4_50:0.1m"]) != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--markers builds an SfM model" in err[0]
