@@ -27,11 +27,17 @@ from .stages import write_text_atomic
 MARKERS_VERSION = "3"
 
 
-def run_markers(out_dir: Path, spec: MarkerSpec | BoardSpec, gcp: Path | None) -> dict:
-    """The stage record: markers seen and located, the scale bars, the control transform."""
+def check_control(spec: MarkerSpec | BoardSpec, gcp) -> None:
+    """Control points name square markers' centres: a ChArUco board with --gcp is an error
+    (checked before any work by the pipeline, and again by the stage)."""
     if isinstance(spec, BoardSpec) and gcp is not None:
         raise DoeError(f"--gcp is for square markers (--markers DICT[:SIZE]), whose centres it "
                        f"names; the ChArUco board {spec.text()} gives the scale only")
+
+
+def run_markers(out_dir: Path, spec: MarkerSpec | BoardSpec, gcp: Path | None) -> dict:
+    """The stage record: markers seen and located, the scale bars, the control transform."""
+    check_control(spec, gcp)
     model = pycolmap.Reconstruction(out_dir / "sparse")
     registered = [image.name for image in model.images.values() if image.has_pose]
     manifest = json.loads((out_dir / "images.json").read_text())

@@ -26,7 +26,7 @@ from .clean import MIN_SHARE, OUTLIERS, Cleaning, clean_dense, parse_outliers, p
 from .config import make_plan
 from .control import read_control
 from .decimate import DECIMATED, decimate_mesh, parse_target
-from .markers import MARKERS_VERSION, run_markers
+from .markers import MARKERS_VERSION, check_control, run_markers
 from .mesh import run_mesh
 from .metric import bar_scale, write_gcp, write_metric
 from .pictures import PICTURES, PICTURES_VERSION, write_pictures
@@ -80,6 +80,7 @@ def _check(options: Options) -> str | None:
         markers = parse_markers(options.markers)
         if options.scale and markers.size is not None:
             raise DoeError("give --scale or a marker size (--markers DICT:SIZE), not both")
+        check_control(markers, options.gcp)
     if options.gcp is not None:
         if not options.markers:
             raise DoeError("--gcp needs --markers DICT: the dictionary of the markers it names")

@@ -120,11 +120,13 @@ def test_the_command_prints_the_board_scale_and_a_summary(built, capsys):
     assert "  pair residuals (mm): RMS " in text and "; largest " in text
 
 
-def test_a_board_with_a_control_file_is_one_error(built, capsys, tmp_path):
-    path, out, _ = built
+def test_a_board_with_a_control_file_is_one_error_before_any_work(built, capsys, tmp_path):
+    path, _, _ = built
     gcp = tmp_path / "gcp.csv"
     gcp.write_text("id,x,y,z\n0,0,0,0\n1,1,0,0\n2,0,1,0\n")
-    assert _run(path, out, "--markers", BOARD, "--gcp", str(gcp)) == 1
+    fresh = tmp_path / "fresh"
+    assert _run(path, fresh, "--markers", BOARD, "--gcp", str(gcp)) == 1
+    assert not (fresh / "sparse").exists()
     assert _one_error(capsys) == (
         "Error: --gcp is for square markers (--markers DICT[:SIZE]), whose centres it names; "
         "the ChArUco board charuco:5x7:0.08m:0.06m:4x4_50 gives the scale only")
