@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Protocol
 
+import cv2
 import numpy as np
 
 from .cleaning import CleaningParams, clean
@@ -48,15 +49,28 @@ class StereoResponses:
         return asdict(self)
 
 
-def on_object(points: np.ndarray, K: np.ndarray, mask: np.ndarray) -> np.ndarray:
+def left_pixels(points: np.ndarray, K: np.ndarray, distortion=None):
+    """(x, y, z) of rig points in the left camera (at the rig origin): pixel coordinates with
+    the lens's distortion when one is given (cv2.projectPoints), and the depth."""
+    z = points[:, 2]
+    if distortion is not None and np.any(np.asarray(distortion) != 0):
+        xy = cv2.projectPoints(np.asarray(points, np.float64), np.zeros(3), np.zeros(3),
+                               np.asarray(K, np.float64),
+                               np.asarray(distortion, np.float64))[0].reshape(-1, 2)
+        return xy[:, 0], xy[:, 1], z
+    uv = points @ np.asarray(K).T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return uv[:, 0] / uv[:, 2], uv[:, 1] / uv[:, 2], z
+
+
+def on_object(points: np.ndarray, K: np.ndarray, mask: np.ndarray,
+              distortion=None) -> np.ndarray:
     """Boolean (N,): the point projects (left camera, at the rig origin) into the mask."""
     if len(points) == 0:
         return np.zeros(0, bool)
-    z = points[:, 2]
-    uv = points @ np.asarray(K).T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        col = np.rint(uv[:, 0] / z)
-        row = np.rint(uv[:, 1] / z)
+    x, y, z = left_pixels(points, K, distortion)
+    with np.errstate(invalid="ignore"):
+        col, row = np.rint(x), np.rint(y)
     height, width = mask.shape
     inside = (z > 0) & (col >= 0) & (col < width) & (row >= 0) & (row < height)
     keep = np.zeros(len(points), bool)
@@ -65,7 +79,7 @@ def on_object(points: np.ndarray, K: np.ndarray, mask: np.ndarray) -> np.ndarray
 
 
 def coverage_pct(points: np.ndarray, K: np.ndarray, mask: np.ndarray,
-                 cell: int = COVERAGE_CELL_PX) -> float:
+                 cell: int = COVERAGE_CELL_PX, distortion=None) -> float:
     height, width = mask.shape
     rows, cols = height // cell, width // cell
     share = mask[:rows * cell, :cols * cell].reshape(rows, cell, cols, cell).mean(axis=(1, 3))
@@ -74,18 +88,17 @@ def coverage_pct(points: np.ndarray, K: np.ndarray, mask: np.ndarray,
         return float("nan")
     covered = np.zeros_like(objects)
     if len(points):
-        uv = points @ np.asarray(K).T
-        col = (uv[:, 0] / uv[:, 2] + 0.5) // cell
-        row = (uv[:, 1] / uv[:, 2] + 0.5) // cell
+        x, y, _ = left_pixels(points, K, distortion)
+        col, row = (x + 0.5) // cell, (y + 0.5) // cell
         inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
         covered[row[inside].astype(int), col[inside].astype(int)] = True
     return float(100 * (covered & objects).sum() / objects.sum())
 
 
 def kept_points(points: np.ndarray, K: np.ndarray, mask: np.ndarray,
-                cleaning: CleaningParams = CleaningParams()) -> np.ndarray:
+                cleaning: CleaningParams = CleaningParams(), distortion=None) -> np.ndarray:
     """The points on the object's pixels that both cleaning stages keep."""
-    lassoed = points[on_object(points, K, mask)]
+    lassoed = points[on_object(points, K, mask, distortion)]
     return lassoed[clean(lassoed, cleaning)] if len(lassoed) else lassoed
 
 
@@ -100,12 +113,14 @@ def stereo_responses(points: np.ndarray, surface: Surface | None, mask: np.ndarr
 
 
 def measured(points: np.ndarray, surface: Surface | None, mask: np.ndarray, K: np.ndarray,
-             sample: str | None = None, cleaning: CleaningParams = CleaningParams()):
-    """(stereo_responses' responses, the kept points (M, 3) they were measured on)."""
+             sample: str | None = None, cleaning: CleaningParams = CleaningParams(),
+             distortion=None):
+    """(stereo_responses' responses, the kept points (M, 3) they were measured on); with the
+    left lens's `distortion` (OpenCV's k1 k2 p1 p2 k3) the points are projected through it."""
     if sample is not None and sample not in FITS:
         raise ValueError(f"sample: {sample!r} is not one of {', '.join(FITS)} or None")
     points = np.asarray(points, float).reshape(-1, 3)
-    kept = kept_points(points, K, mask, cleaning)
+    kept = kept_points(points, K, mask, cleaning, distortion)
     errors = surface.signed_distance(kept) * 1000 if len(kept) and surface is not None \
         else np.zeros(0)
     fit = FITS[sample](kept).rms_mm if sample and len(kept) >= 5 else float("nan")
@@ -113,7 +128,7 @@ def measured(points: np.ndarray, surface: Surface | None, mask: np.ndarray, K: n
     return StereoResponses(
         points_per_100px=float(100 * len(kept) / max(int(mask.sum()), 1)),
         deleted_pct=float(100 * (len(points) - len(kept)) / len(points)) if len(points) else nan,
-        coverage_pct=coverage_pct(kept, K, mask),
+        coverage_pct=coverage_pct(kept, K, mask, distortion=distortion),
         error_mean_mm=float(errors.mean()) if len(errors) else nan,
         error_sd_mm=float(errors.std(ddof=1)) if len(errors) > 1 else nan,
         error_abs_mm=float(np.abs(errors).mean()) if len(errors) else nan,

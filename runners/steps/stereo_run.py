@@ -56,7 +56,8 @@ def execute_stereo(payload: RunPayload, base: dict) -> dict:
     surface = _surface(truth)
     sample = capture.sample or (truth["object"]["name"] if truth else None)
     sample = sample if sample in FITS else None
-    responses, kept = measured(points, surface, mask, calibration.K1, sample=sample)
+    responses, kept = measured(points, surface, mask, calibration.K1, sample=sample,
+                               distortion=calibration.D1)
     _write_cloud(Path(payload.run_dir) / CLOUD_FILE, kept)
     own = Seconds.now() - own_start
     return {**base, "status": "ok", "error": "", **responses.as_dict(),

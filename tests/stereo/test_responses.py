@@ -1,11 +1,12 @@
 """The stereo responses, cleaning and fits on clouds built in code with known answers."""
 
+import cv2
 import numpy as np
 import pytest
 
 from stereo.cleaning import clean, local_plane_distances
 from stereo.fits import fit_cylinder, fit_plane
-from stereo.responses import coverage_pct, stereo_responses
+from stereo.responses import coverage_pct, on_object, stereo_responses
 
 K = np.array([[500.0, 0, 49.5], [0, 500.0, 49.5], [0, 0, 1]])   # a 100×100 left camera
 
@@ -101,3 +102,15 @@ def test_the_cylinder_fit_finds_axis_and_radius():
 def test_an_unknown_sample_is_one_error():
     with pytest.raises(ValueError, match="sample: 'sphere' is not one of plane, cylinder"):
         stereo_responses(np.zeros((0, 3)), Wall(), _mask(), K, sample="sphere")
+
+
+def test_the_mask_is_read_through_the_lens_distortion():
+    """A point seen at a distorted pixel belongs to the object pixel it lands on there."""
+    K = np.array([[100.0, 0, 40], [0, 100.0, 30], [0, 0, 1]])
+    distortion = np.array([0.3, 0.0, 0.0, 0.0, 0.0])
+    point = np.array([[0.3, 0.2, 1.0]])        # pinhole pixel (70, 50); distorted (71.2, 50.8)
+    (x, y), = cv2.projectPoints(point, np.zeros(3), np.zeros(3), K, distortion)[0][:, 0]
+    mask = np.zeros((60, 80), bool)
+    mask[int(round(y)), int(round(x))] = True
+    assert on_object(point, K, mask, distortion).tolist() == [True]
+    assert on_object(point, K, mask).tolist() == [False]
