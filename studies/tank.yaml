@@ -4,7 +4,7 @@
 # on the image pair, and active gray-code structured light. Which technique, and which colour
 # channel, holds up as the water gets murkier? Built-in data: the synthetic tank renders every
 # set (320×240 px) with its exact surface as ground truth. And does it matter whether the rig was
-# calibrated in the water or in air? 232 runs, about 10 minutes on 2 cores.
+# calibrated in the water or in air? 232 runs, 3-6 minutes on 2 cores.
 name: tank
 output: ../runs/tank
 seed: 1
