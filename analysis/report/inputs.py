@@ -84,11 +84,22 @@ def _constraint_text(constraint) -> str:
 
 
 def _set_rows(study) -> list[dict]:
-    return [{"name": name, "kind": "synthetic" if s.is_synthetic else "folder",
-             "images": (s.synthetic or {}).get("images") if s.is_synthetic else len(s.images),
+    return [{"name": name, "kind": ("synthetic" if s.is_synthetic else "folder") +
+             (" stereo rig" if s.is_stereo else ""),
+             "images": _image_count(s),
              "ground_truth": bool(s.ground_truth) or s.is_synthetic,
              "description": s.description or ""}
             for name, s in study.sets.items()]
+
+
+def _image_count(image_set) -> int | None:
+    """Images of a folder set (a stereo set's pair and sequences); a synthetic set's own
+    count where it has one."""
+    if image_set.is_synthetic:
+        return image_set.synthetic.get("images")
+    if image_set.stereo is not None:
+        return image_set.stereo.image_count
+    return len(image_set.images)
 
 
 def _where_active(study) -> dict[str, dict[str, str]]:

@@ -45,11 +45,15 @@ def _set_summary(image_set, study) -> str:
     if image_set.is_synthetic:
         params = image_set.synthetic
         kind = f"synthetic {params.get('preset') or params.get('layout')}"
+        if image_set.is_stereo:
+            kind += f" (stereo rig, {params['size']})"
         if image_set.is_stack:
             kind += f": {params['views']} views × {params['stack']} frames (focus stacks)"
         return kind
     if image_set.stacks:
         return f"{describe_stacks(list(image_set.stacks))} (focus stacks) in {image_set.folder}"
+    if image_set.stereo is not None:
+        return f"stereo rig: {image_set.stereo.describe()} in {image_set.folder}"
     frames = study.factor_for_role("FRAMES")
     if image_set.is_video and frames is not None:
         counts = ", ".join(

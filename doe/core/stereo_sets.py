@@ -60,6 +60,17 @@ class StereoCapture:
         return [*self.passive, *self.active[0], *self.active[1],
                 *(f for f in (self.calibration, self.mask) if f), *self.truth]
 
+    @property
+    def image_count(self) -> int:
+        return len(self.passive) + len(self.active[0]) + len(self.active[1])
+
+    def describe(self) -> str:
+        """'passive pair and 18-frame sequences, calibration rig.yaml' for `doe validate`."""
+        parts = (["passive pair"] if self.passive else []) + \
+            ([f"{len(self.active[0])}-frame sequences"] if self.active[0] else [])
+        return " and ".join(parts) + (f", calibration {Path(self.calibration).name}"
+                                      if self.calibration else "")
+
     def to_dict(self) -> dict:
         return {"passive": list(self.passive), "active": [list(a) for a in self.active],
                 "calibration": self.calibration, "mask": self.mask, "sample": self.sample,

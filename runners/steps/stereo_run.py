@@ -60,7 +60,8 @@ def execute_stereo(payload: RunPayload, base: dict) -> dict:
                                distortion=calibration.D1)
     _write_cloud(Path(payload.run_dir) / CLOUD_FILE, kept)
     own = Seconds.now() - own_start
-    return {**base, "status": "ok", "error": "", **responses.as_dict(),
+    read = 2 if technique.needs == "passive" else 2 * len(capture.active[0])
+    return {**base, "num_images": read, "status": "ok", "error": "", **responses.as_dict(),
             "width": int(calibration.size[0]), "height": int(calibration.size[1]),
             "match_s": match_time.wall, "match_cpu_s": match_time.cpu,
             "elapsed_s": own.wall, "elapsed_cpu_s": own.cpu, "wall_time_s": own.wall,

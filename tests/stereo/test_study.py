@@ -143,14 +143,19 @@ factors:
 """)
 
 
-def test_a_folder_capture_runs_like_a_synthetic_one(capture, tmp_path):
+def test_a_folder_capture_runs_like_a_synthetic_one(capture, tmp_path, capsys):
     shutil.copytree(capture / "plane", tmp_path / "plane",
                     ignore=shutil.ignore_patterns("truth.json", "depth_*.npy"))
     shutil.copy(capture / "rig.yaml", tmp_path)
     study = _folder_study(tmp_path, "{calibration: rig.yaml, mask: mask.png, sample: plane}")
+    capsys.readouterr()
+    assert main(["validate", str(study)]) == 0
+    assert "plane: stereo rig: passive pair and 18-frame sequences, calibration rig.yaml" \
+        in capsys.readouterr().out
     assert main(["run", str(study)]) == 0
     row = _table(study).iloc[0]
     assert row["status"] == "ok" and row["coverage_pct"] > 50
+    assert row["num_images"] == 36        # each camera's 18 frames, the pair not read
     # no reference surface: no error, but the best-fit plane's residual is measured
     assert np.isnan(row["error_abs_mm"]) and row["fit_rms_mm"] < 0.3
     # the same capture with the tank's truth beside it is measured against its surface
