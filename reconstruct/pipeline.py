@@ -54,19 +54,28 @@ class Options:
     min_component: float = MIN_SHARE   # pieces of the cloud / mesh under this share go
     faces: object = None           # decimate to this many faces ("2M", 500000) …
     reduce: float | None = None    # … or to this share of them (0.25)
-    texture: bool = False          # atlas, texture and exports (textured.py)
-    texture_from: str = "OR"       # OR: the originals; chosen: the configuration's
+    texture: bool | None = None    # atlas, texture and exports (textured.py); None: the study's
+    texture_from: str | None = None    # OR: the originals; chosen: the configuration's
     out: Path | None = None
     progress: bool = False
     against: object = None         # None: no baseline; "baseline"/""; or a configuration
 
 
 def _resolved(study, options: Options) -> Options:
-    """The options with the study's reconstruction section filling what the command left unset."""
+    """The options with the study's reconstruction section filling what the command left unset
+    (a decimation target counts as one: --faces or --reduce replaces the study's either)."""
     spec = study.spec.reconstruction
+    target = (options.faces, options.reduce) if (options.faces, options.reduce) != (None, None) \
+        else (spec.faces, spec.reduce)
+    gcp = options.gcp if options.gcp is not None else \
+        (Path(study.file).resolve().parent / spec.gcp if spec.gcp else None)
     return replace(options, dense=options.dense or spec.dense,
                    mesh=spec.mesh if options.mesh is None else options.mesh,
-                   scale=options.scale if options.scale is not None else spec.scale)
+                   scale=options.scale if options.scale is not None else spec.scale,
+                   markers=options.markers or spec.markers, gcp=gcp,
+                   faces=target[0], reduce=target[1],
+                   texture=spec.texture if options.texture is None else options.texture,
+                   texture_from=options.texture_from or spec.texture_from or "OR")
 
 
 def _check(options: Options) -> str | None:

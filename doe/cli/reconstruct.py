@@ -79,9 +79,19 @@ def reconstruct(study, config, best_file, sets, dense, mesh, trim, blocks, mesh_
         config=config, sets=sets, dense=dense, mesh=mesh, trim=trim, blocks=blocks,
         mesh_depth=mesh_depth,
         scale=scale, markers=markers, gcp=gcp, outliers=outliers, min_component=min_component,
-        faces=faces, reduce=reduce, texture=texture,
-        texture_from=texture_from, out=out, progress=sys.stderr.isatty(), against=against))
+        faces=faces, reduce=reduce, texture=_given("texture", texture),
+        texture_from=_given("texture_from", texture_from), out=out,
+        progress=sys.stderr.isatty(), against=against))
     click.echo(_describe(result) + against_text(result))
+
+
+def _given(name: str, value):
+    """The option's value when the command line gave it, else None: the study's
+    `reconstruction:` section (then the default) decides."""
+    from click.core import ParameterSource
+
+    source = click.get_current_context().get_parameter_source(name)
+    return value if source == ParameterSource.COMMANDLINE else None
 
 
 # what `doe reconstruct` takes for a study of stereo sets: the rest builds an SfM model

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from . import registry
-from .errors import did_you_mean
+from .errors import DoeError, did_you_mean
 from .grid import allowed, deep_merge, iter_cells, role_level
 from .images import image_size
 from .levels import BLOCK_ROLES, LevelError, as_level_list, check_method_params
+from .markers import parse_markers
 from .raw_files import SENSOR_GREEN, raw_size
 from .responses import ACCURACY_RESPONSES, RESPONSES
 from .responses import response as response_entry
@@ -289,6 +292,21 @@ def _check_reconstruction(study) -> None:
             if name not in study.sets:
                 raise study.error(("reconstruction", "sets", index), f"unknown image set "
                                   f"{name!r}{did_you_mean(name, study.sets)}")
+    where = ("reconstruction",)
+    if spec.markers is not None:
+        try:
+            parse_markers(spec.markers, "markers")
+        except DoeError as error:
+            raise study.error(where + ("markers",), str(error)) from None
+    if spec.gcp is not None and not (Path(study.file).resolve().parent / spec.gcp).is_file():
+        raise study.error(where + ("gcp",), f"no such file: {spec.gcp}")
+    if spec.gcp is not None and spec.markers is None:
+        raise study.error(where + ("gcp",), "gcp needs markers: the dictionary of the markers "
+                          "it names")
+    if spec.faces is not None and spec.reduce is not None:
+        raise study.error(where + ("reduce",), "give faces or reduce, not both")
+    if spec.texture and not spec.mesh:
+        raise study.error(where + ("texture",), "texture needs the mesh: add mesh: true")
 
 
 def _check_grid(study) -> None:

@@ -193,11 +193,26 @@ POISSON_DEPTH = 10
 
 
 class ReconstructionSpec(Strict):
+    """The final model `doe reconstruct` builds; its options, given on the command line, win."""
+
     config: Union[Literal["best"], dict[str, Scalar]] = "best"
     sets: Union[Literal["all"], list[str]] = "all"
     dense: Literal["auto", "patchmatch", "cpu", "none"] = "auto"
     mesh: bool = False
     scale: str | None = Field(None, description="'IMG1:x,y IMG2:x,y=DIST' scale bar")
+    markers: str | None = Field(None, description="markers in the images for scale, as "
+                                "--markers: 'DICT:SIZE' or 'charuco:COLSxROWS:SQUARE'")
+    gcp: str | None = Field(None, description="CSV of marker id,x,y,z, relative to the study "
+                            "file (--gcp)")
+    faces: Union[int, str] | None = Field(None, description="decimate the mesh to this many "
+                                          "faces, e.g. 2M (--faces)")
+    reduce: float | None = Field(None, gt=0, lt=1, description="or to this share of its faces "
+                                 "(--reduce)")
+    texture: bool = Field(False, description="a UV atlas and texture from the photographs, and "
+                          "the exports (--texture; needs mesh)")
+    texture_from: Literal["OR", "chosen"] | None = Field(
+        None, description="texture from the originals (OR, the default) or the chosen "
+        "configuration's images (--texture-from)")
 
 
 class StopSpec(Strict):
