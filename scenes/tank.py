@@ -89,9 +89,11 @@ def rig_of(spec: TankSpec) -> Rig:
     return build_rig(spec.rig, in_water=not Water(spec.clay_mg_l).is_air)
 
 
-def tank_surface(spec: TankSpec) -> TankObject:
-    """The capture's object (shape, pose, texture) without rendering anything."""
-    return make_object(spec.object, (0.0, 0.0, rig_of(spec).crossing_m), seed=spec.seed)
+def tank_surface(spec: TankSpec, painted: bool = True) -> TankObject:
+    """The capture's object (shape, pose, texture) without rendering anything; `painted`
+    False: its shape and pose only (what measuring a cloud against it needs)."""
+    return make_object(spec.object, (0.0, 0.0, rig_of(spec).crossing_m), seed=spec.seed,
+                       painted=painted)
 
 
 def tank_object_mask(spec: TankSpec) -> np.ndarray:

@@ -78,11 +78,15 @@ class TankObject:
         return np.stack(planes, -1).reshape(uv.shape[:-1] + (3,))
 
 
-def make_object(name: str, centre, seed: int = 0) -> TankObject:
-    """One of OBJECTS, centred on `centre` (rig frame), its texture from `seed`."""
-    if name not in BUILDERS:
+def make_object(name: str, centre, seed: int = 0, painted: bool = True) -> TankObject:
+    """One of OBJECTS, centred on `centre` (rig frame), its texture from `seed`. `painted`
+    False leaves the texture out (one black texel): what measuring a cloud against the exact
+    surface needs, without the second or so the amphora's paint takes to make."""
+    if name not in SHAPES:
         raise ValueError(f"object: {name!r} is not one of {', '.join(OBJECTS)}")
-    shape, yaw_deg, texture = BUILDERS[name](np.random.default_rng(seed))
+    shape, yaw_deg = SHAPES[name]()
+    texture = PAINTS[name](np.random.default_rng(seed)) if painted else \
+        np.zeros((1, 1, 3), np.float32)
     # local y is up (rig -y), local z faces the cameras (rig -z), then the yaw
     flip = np.diag([1.0, -1.0, -1.0])
     return TankObject(name, shape, _yaw(np.radians(yaw_deg)) @ flip, np.asarray(centre, float),
@@ -99,17 +103,15 @@ def _paint(rng, shape, base, contrast: float, cell: float, octaves: int = 3) -> 
     return np.clip(np.array(base)[None, None, :] * (1 + contrast * grain[..., None]), 0, 1)
 
 
-def _plane(rng):
-    return Rectangle(0.297, 0.420), 20.0, _paint(rng, (840, 594), WHITE_PAINT, 0.15, 8)
+def _plane_paint(rng):
+    return _paint(rng, (840, 594), WHITE_PAINT, 0.15, 8)
 
 
-def _cylinder(rng):
-    return Revolution((-0.2, 0.2), (0.15, 0.15)), 0.0, _paint(rng, (800, 1885), WHITE_PAINT,
-                                                                0.15, 8)
+def _cylinder_paint(rng):
+    return _paint(rng, (800, 1885), WHITE_PAINT, 0.15, 8)
 
 
-def _amphora(rng):
-    heights, radii = zip(*AMPHORA_PROFILE)
+def _amphora_paint(rng):
     shape = (1024, 2048)
     body = _paint(rng, shape, TERRACOTTA, 0.35, 14)
     # painted decoration: broad bands round the body, broken up by blotches
@@ -119,18 +121,28 @@ def _amphora(rng):
     dark = (bands | blotches)[..., None]
     texture = np.where(dark, np.array(DARK_PAINT) * (1 + 0.3 * textures.fbm(rng, shape, 6)
                                                      [..., None]), body)
-    return Revolution(heights, radii), 0.0, np.clip(texture, 0, 1).astype(np.float32)
+    return np.clip(texture, 0, 1).astype(np.float32)
 
 
-def _mask(rng):
-    heights, radii = zip(*MASK_PROFILE)
+def _mask_paint(rng):
     # 0.5 mm texels as on the plane: 260 mm high, 2π · 100 mm round; the paint's mottle is
     # broad (30 and 15 mm patches) with no finer grain: at 0.05 contrast a fine grain (4 mm
     # and below) still gave SGBM as many points as on the amphora, since the exposure lifts
     # the dark paint to the same signal as a bright one
-    texture = _paint(rng, (520, 1257), MASK_PAINT, MASK_CONTRAST, 60, octaves=2)
-    return Revolution(heights, radii), 0.0, texture.astype(np.float32)
+    return _paint(rng, (520, 1257), MASK_PAINT, MASK_CONTRAST, 60, octaves=2).astype(np.float32)
 
 
-BUILDERS: dict[str, Callable] = {"plane": _plane, "cylinder": _cylinder, "amphora": _amphora,
-                                 "mask": _mask}
+def _profile(profile):
+    heights, radii = zip(*profile)
+    return Revolution(heights, radii)
+
+
+# each object's exact shape and yaw (degrees), and its paint from a random generator: apart,
+# so that the shape is had without the paint
+SHAPES: dict[str, Callable] = {
+    "plane": lambda: (Rectangle(0.297, 0.420), 20.0),
+    "cylinder": lambda: (Revolution((-0.2, 0.2), (0.15, 0.15)), 0.0),
+    "amphora": lambda: (_profile(AMPHORA_PROFILE), 0.0),
+    "mask": lambda: (_profile(MASK_PROFILE), 0.0)}
+PAINTS: dict[str, Callable] = {"plane": _plane_paint, "cylinder": _cylinder_paint,
+                               "amphora": _amphora_paint, "mask": _mask_paint}

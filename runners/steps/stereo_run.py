@@ -136,7 +136,7 @@ def _surface(truth: dict | None):
     from scenes.tank import tank_surface
     from scenes.tank_files import tank_spec_from_truth
 
-    return tank_surface(tank_spec_from_truth(truth))
+    return tank_surface(tank_spec_from_truth(truth), painted=False)
 
 
 def _write_cloud(path: Path, points: np.ndarray) -> None:

@@ -247,3 +247,12 @@ def test_a_failed_image_write_is_an_error_and_leaves_no_set(small_capture, tmp_p
     with pytest.raises(ImageError, match="left.png: cannot encode"):
         write_tank_set(tmp_path / "set", small_capture)
     assert not (tmp_path / "set").exists()
+
+
+@pytest.mark.parametrize("name", ["plane", "cylinder", "amphora", "mask"])
+def test_the_unpainted_surface_is_the_same_surface(name):
+    spec = TankSpec(object=name)
+    painted, bare = tank_surface(spec), tank_surface(spec, painted=False)
+    points = painted.t + np.random.default_rng(0).normal(0, 0.1, (200, 3))
+    assert np.array_equal(painted.signed_distance(points), bare.signed_distance(points))
+    assert bare.texture.shape == (1, 1, 3) and painted.texture.size > 1000
