@@ -23,7 +23,7 @@ import inspect
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from doe.core.errors import did_you_mean
+from doe.core.errors import check_parameter_names, did_you_mean
 
 
 @dataclass(frozen=True)
@@ -53,12 +53,7 @@ class Method:
 
     def check_params(self, params: dict[str, Any] | None) -> None:
         """Raise ValueError, naming the key, for a parameter this method does not take."""
-        allowed = self.defaults()
-        for key in params or {}:
-            if key not in allowed:
-                known = ", ".join(allowed) or "none"
-                raise ValueError(f"{key}: {self.name} has no parameter {key!r}"
-                                 f"{did_you_mean(key, allowed)} (parameters: {known})")
+        check_parameter_names(self.name, params, self.defaults())
 
     def validate(self, params: dict[str, Any] | None) -> None:
         """Check names and values of `params` before any real work: unknown keys, then the

@@ -18,7 +18,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from doe.core.errors import did_you_mean
+from doe.core.errors import check_parameter_names
 
 from .active import ActiveParams, active_cloud
 from .passive import PassiveParams, passive_cloud
@@ -47,12 +47,7 @@ class Technique:
         return {**self.defaults(), **(params or {})}
 
     def validate(self, params: dict[str, Any] | None) -> None:
-        allowed = self.defaults()
-        for key in params or {}:
-            if key not in allowed:
-                raise ValueError(f"{key}: {self.name} has no parameter {key!r}"
-                                 f"{did_you_mean(key, allowed)} (parameters: "
-                                 f"{', '.join(allowed)})")
+        check_parameter_names(self.name, params, self.defaults())
         self.parameters(params)
 
     def parameters(self, params: dict[str, Any] | None, channel: str = "RGB", level: int = 0):

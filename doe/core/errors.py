@@ -47,3 +47,13 @@ def did_you_mean(word: str, choices) -> str:
         hit = lowered.get(str(word).lower())
         close = [hit] if hit else []
     return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def check_parameter_names(owner: str, params, allowed) -> None:
+    """ValueError naming the first key of `params` that `owner` (an EN method, a TECH
+    technique) has no parameter of: "alpah: ACE has no parameter 'alpah' (did you mean …)"."""
+    for key in params or {}:
+        if key not in allowed:
+            known = ", ".join(allowed) or "none"
+            raise ValueError(f"{key}: {owner} has no parameter {key!r}"
+                             f"{did_you_mean(key, allowed)} (parameters: {known})")
