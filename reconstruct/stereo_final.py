@@ -22,13 +22,15 @@ import open3d as o3d
 
 
 from doe.core.atomic import atomic_file
+from doe.core.best import read_configuration
 from doe.core.errors import DoeError
 from doe.core.grid import expand
+from doe.core.levels import BLOCK_ROLES
 from doe.core.paths import best_json, inside, run_dir
 from runners.store import stored_statuses
 
 from .clean import MIN_SHARE, large_face_mask
-from .config import parse_config, select_sets
+from .config import check_levels, parse_config, select_sets
 from .stages import write_text_atomic
 from .trim import faces_near_points
 
@@ -74,33 +76,21 @@ def stereo_final(study, config: str | None = None, sets=None, depth: int = POISS
 
 def _chosen(study, named: dict | None) -> dict:
     """{set name or None (every set): factor → level} of the configuration to build."""
-    factors = {name: f for name, f in study.factors.items() if f.role not in ("SET", "CLAY")}
+    factors = {name: f for name, f in study.factors.items() if f.role not in BLOCK_ROLES}
     if named is not None:
-        for name, level in named.items():
-            if name not in study.factors:
-                raise DoeError(f"--config: unknown factor {name!r}; the study's factors are "
-                               f"{', '.join(study.factors)}")
-            if level not in study.factors[name].level_names:
-                raise DoeError(f"--config: {name} has no level {level!r}; one of "
-                               f"{', '.join(study.factors[name].level_names)}")
-        missing = [name for name in factors if name not in named
-                   and len(factors[name].levels) > 1]
-        if missing:
-            raise DoeError(f"--config: no level given for {', '.join(missing)}")
-        return {None: {name: named.get(name, factors[name].level_names[0])
-                       for name in factors}}
+        # checked as the SfM model's --config is (reconstruct.config); the water may be left
+        # out, since every water is built unless it is named
+        waters = {name: f.level_names[0] for name, f in study.factors.items()
+                  if f.role == "CLAY" and name not in named}
+        levels = check_levels(study, {**named, **waters})
+        return {None: {name: level for name, level in levels.items() if name in factors}}
     path = best_json(study.output)
-    if not path.exists():
-        raise DoeError(f"no best configuration yet ({path} is missing): run `doe report "
-                       f"{study.file}` first, or pass --config FACTOR=LEVEL,…")
-    best = json.loads(path.read_text())
-    if not best.get("configuration"):
-        raise DoeError(f"{path} has no configuration; run `doe report` again")
+    configuration = read_configuration(path, study.file)   # names the file when it cannot
     # a factor the selection's analysis left out (held at one level there) at its first level
     first = {name: factor.level_names[0] for name, factor in factors.items()}
-    chosen = {None: {**first, **{k: str(v) for k, v in best["configuration"].items()
-                                 if k in factors}}}
-    for level, choice in (best.get("per") or {}).get("levels", {}).items():
+    chosen = {None: {**first, **{k: v for k, v in configuration.items() if k in factors}}}
+    per = json.loads(path.read_text()).get("per") or {}
+    for level, choice in per.get("levels", {}).items():
         if choice.get("configuration"):
             chosen[level] = {**first, **{k: str(v) for k, v in choice["configuration"].items()
                                          if k in factors}}
